@@ -1,0 +1,21 @@
+# rubble_adapters: file formats. The scene reader (TOML), the writers (JSON, CSV, VTK, and
+# later HDF5/XDMF), the plot scripts (plots/, matplotlib) and the `rubble` command line.
+add_library(rubble_adapters
+  src/scene_reader.cc
+  src/result_writer.cc
+  src/staged_output.cc
+)
+target_include_directories(rubble_adapters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rubble_adapters
+  PUBLIC rubble_core rubble_coupling
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json rubble_warnings)
+target_compile_definitions(rubble_adapters PRIVATE
+  RUBBLE_VERSION="${PROJECT_VERSION}"
+  RUBBLE_PLOTS_DIR="${RUBBLE_PLOTS_DIR}")
+add_library(rubble::adapters ALIAS rubble_adapters)
+
+# The executable: build/rubble
+add_executable(rubble cli/main.cc)
+target_link_libraries(rubble PRIVATE rubble_adapters rubble_dem rubble_fem rubble_warnings)
+target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
+set_target_properties(rubble PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

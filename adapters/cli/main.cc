@@ -1,0 +1,176 @@
+/// The `rubble` command line.
+///
+///   rubble check SCENE [--set key.path=value]...
+///   rubble run SCENE --out DIR [--set key.path=value]...
+///   rubble help [scene]
+///   rubble --version
+///
+/// Exit status: 0 success, 2 bad input (scene, options), 1 an internal error.
+
+#include "rubble/dem/register.h"
+#include "rubble/error.h"
+#include "rubble/fem/register.h"
+#include "rubble/io/progress.h"
+#include "rubble/io/result_writer.h"
+#include "rubble/io/scene_reader.h"
+#include "rubble/io/staged_output.h"
+#include "rubble/simulation.h"
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace
+{
+const char* kUsage = R"(rubble - breakage of angular rock particles in 2D (DEM + XFEM)
+
+usage:
+  rubble check SCENE [--set key.path=value]...      validate a scene, write nothing
+  rubble run SCENE --out DIR [--set key.path=value]...
+                                                    run a scene, results into DIR
+  rubble help [scene]                               this text, or every scene key
+  rubble --version                                  versions of rubble and its backends
+
+--set overrides any scene key, e.g. --set dem.engine=box2d, --set seed=7,
+      --set stage[2].confining_pressure_mpa=2 (arrays count from 0). The value is TOML;
+      a bare word is a string.
+Exit status: 0 success, 2 bad input, 1 internal error.
+)";
+
+struct Options
+{
+  std::string command;
+  std::string scene;
+  std::string out;
+  std::vector<std::string> overrides;
+  std::string topic;
+};
+
+Options parse(int argc, char** argv)
+{
+  using rubble::Error;
+  Options o;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty())
+    throw Error("no command given", "run `rubble help`", "rubble");
+  o.command = args[0];
+  for (std::size_t i = 1; i < args.size(); ++i)
+  {
+    const std::string& a = args[i];
+    auto value = [&](const std::string& flag) {
+      if (i + 1 >= args.size())
+        throw Error(flag + " needs a value", "write " + flag + " VALUE", "rubble " + o.command);
+      return args[++i];
+    };
+    if (a == "--set")
+      o.overrides.push_back(value("--set"));
+    else if (a.rfind("--set=", 0) == 0)
+      o.overrides.push_back(a.substr(6));
+    else if (a == "--out")
+      o.out = value("--out");
+    else if (a.rfind("--out=", 0) == 0)
+      o.out = a.substr(6);
+    else if (!a.empty() && a[0] == '-')
+      throw Error("unknown option '" + a + "'", "see `rubble help`", "rubble " + o.command);
+    else if (o.command == "help" && o.topic.empty())
+      o.topic = a;
+    else if (o.scene.empty() && o.command != "help")
+      o.scene = a;
+    else
+      throw Error("unexpected argument '" + a + "'", "see `rubble help`", "rubble " + o.command);
+  }
+  return o;
+}
+
+rubble::BackendRegistry builtin_backends()
+{
+  rubble::BackendRegistry registry;
+  rubble::dem::register_engines(registry);
+  rubble::fem::register_solvers(registry);
+  return registry;
+}
+
+int check(const Options& o)
+{
+  rubble::require(!o.scene.empty(), "no scene file given", "write rubble check SCENE.toml",
+                  "rubble check");
+  const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
+  const rubble::BackendRegistry registry = builtin_backends();
+  rubble::Simulation(scene, registry).check();
+  std::printf("%s: ok (%zu material(s), %s, %zu stage(s))\n", o.scene.c_str(),
+              scene.materials.size(),
+              scene.particles.source == rubble::ParticleSource::generator
+                  ? (std::to_string(scene.particles.count) + " generated particles").c_str()
+                  : (std::to_string(scene.particles.explicit_particles.size()) +
+                     " explicit particles")
+                        .c_str(),
+              scene.stages.size());
+  return 0;
+}
+
+int run(const Options& o)
+{
+  rubble::require(!o.scene.empty(), "no scene file given",
+                  "write rubble run SCENE.toml --out DIR", "rubble run");
+  rubble::require(!o.out.empty(), "no output folder given", "add --out DIR", "rubble run");
+  const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
+  const rubble::BackendRegistry registry = builtin_backends();
+  rubble::Simulation simulation(scene, registry);
+  simulation.check();
+
+  // Everything is written to a staging folder and moved into --out only at the end.
+  rubble::io::StagedOutput out(o.out);
+  rubble::io::ProgressBar bar;
+  const rubble::RunReport report =
+      simulation.run([&](const std::string& stage, double f) { bar.update(stage, f); });
+  bar.finish();
+  rubble::io::write_results(scene, report, {o.scene, o.overrides}, out);
+  out.commit();
+  std::printf("rubble: %zu particles, %.2f s; results in %s\n", report.particles.shapes.size(),
+              report.wall_seconds, o.out.c_str());
+  return 0;
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  try
+  {
+    const Options o = parse(argc, argv);
+    if (o.command == "check")
+      return check(o);
+    if (o.command == "run")
+      return run(o);
+    if (o.command == "help" || o.command == "--help" || o.command == "-h")
+    {
+      if (o.topic == "scene")
+        std::cout << rubble::io::scene_reference();
+      else if (o.topic.empty())
+        std::cout << kUsage;
+      else
+        throw rubble::Error("no help on '" + o.topic + "'", "try `rubble help scene`",
+                            "rubble help");
+      return 0;
+    }
+    if (o.command == "--version" || o.command == "version")
+    {
+      std::printf("rubble %s (deal.II %s, Box2D %s)\n", RUBBLE_VERSION,
+                  rubble::fem::deal_ii_version().c_str(), rubble::dem::box2d_version().c_str());
+      return 0;
+    }
+    throw rubble::Error("unknown command '" + o.command + "'",
+                        "the commands are check, run, help; see `rubble help`", "rubble");
+  }
+  catch (const rubble::Error& e)
+  {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  }
+  catch (const std::exception& e)
+  {
+    std::fprintf(stderr, "rubble: internal error: %s\n  please report it with the scene\n",
+                 e.what());
+    return 1;
+  }
+}

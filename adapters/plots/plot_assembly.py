@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Plots of a generated assembly: assembly.png (the particles) and grading.png (the grading
+curve asked for against the one generated).
+
+Usage: plot_assembly.py RESULTS_DIR   (reads particles.csv, grading.csv, summary.json)
+Run by `rubble run` with Debian's /usr/bin/python3 and python3-matplotlib.
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+
+
+def read_polygons(path):
+    polygons = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            polygons.setdefault(int(row["particle"]), []).append(
+                (float(row["x_m"]), float(row["y_m"])))
+    return [polygons[k] for k in sorted(polygons)]
+
+
+def area(poly):
+    s = 0.0
+    for (x0, y0), (x1, y1) in zip(poly, poly[1:] + poly[:1]):
+        s += x0 * y1 - x1 * y0
+    return 0.5 * s
+
+
+def plot_assembly(folder, summary):
+    polys = read_polygons(os.path.join(folder, "particles.csv"))
+    diam_mm = [2.0 * (area(p) / 3.141592653589793) ** 0.5 * 1e3 for p in polys]
+    fig, ax = plt.subplots(figsize=(7, 6.2))
+    coll = PolyCollection(polys, array=diam_mm, cmap="viridis", edgecolors="k", linewidths=0.3)
+    ax.add_collection(coll)
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    region = summary.get("particles", {}).get("region_diameter_m")
+    if region:
+        cx, cy = summary["particles"].get("region_centre_m", [0.0, 0.0])
+        ax.add_patch(plt.Circle((cx, cy), region / 2, fill=False, ls="--", color="0.5"))
+        ax.set_xlim(cx - 0.55 * region, cx + 0.55 * region)
+        ax.set_ylim(cy - 0.55 * region, cy + 0.55 * region)
+    fig.colorbar(coll, ax=ax, label="equivalent diameter (mm)")
+    p = summary.get("particles", {})
+    title = summary.get("title") or "rubble assembly"
+    sub = f"{p.get('count', len(polys))} particles"
+    if "solid_fraction" in p:
+        sub += f", solid fraction {p['solid_fraction']:.3f}"
+    ax.set_title(f"{title}\n{sub}", fontsize=10)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "assembly.png"), dpi=130)
+    plt.close(fig)
+    return diam_mm
+
+
+def plot_grading(folder, diam_mm, polys_area=None):
+    path = os.path.join(folder, "grading.csv")
+    if not os.path.exists(path):
+        return
+    d, target = [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            d.append(float(row["diameter_mm"]))
+            target.append(float(row["target_passing_percent"]))
+    # The generated curve, from every particle (mass ~ area ~ d^2 in 2D).
+    pairs = sorted((x, x * x) for x in diam_mm)
+    total = sum(m for _, m in pairs)
+    xs, ys, acc = [], [], 0.0
+    for x, m in pairs:
+        acc += m
+        xs.append(x)
+        ys.append(100.0 * acc / total)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(d, target, "o-", label="scene grading")
+    ax.step(xs, ys, where="post", label="generated particles")
+    ax.set_xlabel("equivalent diameter (mm)")
+    ax.set_ylabel("mass passing (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    ax.set_title("Particle size distribution")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "grading.png"), dpi=130)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    folder = sys.argv[1]
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    diam = plot_assembly(folder, summary)
+    plot_grading(folder, diam)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

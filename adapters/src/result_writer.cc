@@ -1,0 +1,219 @@
+#include "rubble/io/result_writer.h"
+
+#include "rubble/error.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <sys/wait.h>
+
+namespace rubble::io
+{
+namespace
+{
+std::ofstream open(const std::string& path)
+{
+  std::ofstream f(path);
+  if (!f)
+    throw Error("cannot write '" + path + "'", "check that --out is writable", "--out");
+  f << std::setprecision(17);
+  return f;
+}
+
+std::vector<std::string> declared_effects(const EffectsDef& e)
+{
+  std::vector<std::string> names;
+  if (e.gravity)
+    names.push_back("gravity");
+  if (e.friction)
+    names.push_back("friction");
+  if (e.local_damping)
+    names.push_back("local_damping");
+  if (e.viscous_damping)
+    names.push_back("viscous_damping");
+  if (e.breakage)
+    names.push_back("breakage");
+  return names;
+}
+
+std::string shell_quote(const std::string& s)
+{
+  std::string q = "'";
+  for (char c : s)
+    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void write_particles_csv(const ParticleSet& set, const std::string& path)
+{
+  std::ofstream f = open(path);
+  // One row per vertex, so that the file loads as a plain table (pandas, numpy, a sheet).
+  f << "particle,material,type,vertex,x_m,y_m\n";
+  for (std::size_t i = 0; i < set.shapes.size(); ++i)
+  {
+    const auto& v = set.shapes[i].vertices();
+    for (std::size_t k = 0; k < v.size(); ++k)
+      f << i << ',' << set.material[i] << ',' << set.type[i] << ',' << k << ',' << v[k].x()
+        << ',' << v[k].y() << '\n';
+  }
+}
+
+void write_particles_vtk(const ParticleSet& set, const std::string& path)
+{
+  // Legacy VTK polydata: opens in ParaView as is.
+  std::size_t n_points = 0;
+  for (const ConvexPolygon& p : set.shapes)
+    n_points += p.n_vertices();
+  std::ofstream f = open(path);
+  f << "# vtk DataFile Version 3.0\nrubble particles\nASCII\nDATASET POLYDATA\n";
+  f << "POINTS " << n_points << " double\n";
+  for (const ConvexPolygon& p : set.shapes)
+    for (const Vec2& v : p.vertices())
+      f << v.x() << ' ' << v.y() << " 0\n";
+  f << "POLYGONS " << set.shapes.size() << ' ' << n_points + set.shapes.size() << '\n';
+  std::size_t first = 0;
+  for (const ConvexPolygon& p : set.shapes)
+  {
+    f << p.n_vertices();
+    for (std::size_t k = 0; k < p.n_vertices(); ++k)
+      f << ' ' << first + k;
+    f << '\n';
+    first += p.n_vertices();
+  }
+  f << "CELL_DATA " << set.shapes.size() << "\n";
+  f << "SCALARS equivalent_diameter_mm double 1\nLOOKUP_TABLE default\n";
+  for (const ConvexPolygon& p : set.shapes)
+    f << p.equivalent_diameter() * 1e3 << '\n';
+  f << "SCALARS material int 1\nLOOKUP_TABLE default\n";
+  for (int m : set.material)
+    f << m << '\n';
+}
+} // namespace
+
+std::string run_plot_script(const std::string& script, const std::string& dir)
+{
+  const char* env = std::getenv("RUBBLE_PYTHON");
+  const std::string python = env && *env ? env : "/usr/bin/python3";
+  const std::string path = std::string(RUBBLE_PLOTS_DIR) + "/" + script;
+  const std::string command =
+      shell_quote(python) + " " + shell_quote(path) + " " + shell_quote(dir) + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe)
+    return "cannot start " + python;
+  std::string output;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, pipe))
+    output += buffer;
+  const int status = ::pclose(pipe);
+  if (status == 0)
+    return {};
+  if (output.size() > 2000)
+    output = output.substr(output.size() - 2000);
+  return python + " " + script + " failed (status " + std::to_string(WEXITSTATUS(status)) +
+         "): " + output;
+}
+
+void write_results(const SceneDef& scene, const RunReport& report, const RunInfo& info,
+                   StagedOutput& out)
+{
+  const ParticleSet& set = report.particles;
+  nlohmann::ordered_json j;
+  j["rubble_version"] = RUBBLE_VERSION;
+  j["scene"] = info.scene_path;
+  j["overrides"] = info.overrides;
+  j["title"] = scene.title;
+  j["seed"] = scene.seed;
+
+  double d_min = 1e300, d_max = 0.0, d_sum = 0.0;
+  std::size_t v_min = 1000, v_max = 0;
+  for (const ConvexPolygon& p : set.shapes)
+  {
+    const double d = p.equivalent_diameter();
+    d_min = std::min(d_min, d);
+    d_max = std::max(d_max, d);
+    d_sum += d;
+    v_min = std::min(v_min, p.n_vertices());
+    v_max = std::max(v_max, p.n_vertices());
+  }
+  const double n = static_cast<double>(set.shapes.size());
+  nlohmann::ordered_json particles;
+  particles["count"] = set.shapes.size();
+  particles["solid_area_m2"] = report.solid_area;
+  if (set.region_diameter > 0.0)
+  {
+    const double region = 0.25 * 3.14159265358979323846 * set.region_diameter * set.region_diameter;
+    particles["region_diameter_m"] = set.region_diameter;
+    particles["region_centre_m"] = {scene.particles.placement.centre.x(),
+                                    scene.particles.placement.centre.y()};
+    particles["solid_fraction"] = report.solid_area / region;
+    particles["void_ratio_in_region"] = (region - report.solid_area) / report.solid_area;
+    particles["placement_attempts"] = set.placement_attempts;
+  }
+  particles["equivalent_diameter_mm"] = {
+      {"min", d_min * 1e3}, {"mean", n > 0 ? d_sum / n * 1e3 : 0.0}, {"max", d_max * 1e3}};
+  particles["vertices"] = {{"min", v_min}, {"max", v_max}};
+  j["particles"] = particles;
+
+  if (scene.particles.source == ParticleSource::generator)
+  {
+    nlohmann::ordered_json grading = nlohmann::ordered_json::array();
+    std::ofstream g = open(out.path("grading.csv"));
+    g << "diameter_mm,target_passing_percent,achieved_passing_percent\n";
+    for (const GradingPoint& pt : scene.particles.grading)
+    {
+      const double achieved = mass_passing(set.shapes, pt.diameter);
+      grading.push_back({{"diameter_mm", pt.diameter * 1e3},
+                         {"target_passing_percent", pt.passing * 100.0},
+                         {"achieved_passing_percent", achieved * 100.0}});
+      g << pt.diameter * 1e3 << ',' << pt.passing * 100.0 << ',' << achieved * 100.0 << '\n';
+    }
+    j["grading"] = grading;
+  }
+
+  j["effects_declared"] = declared_effects(scene.effects);
+  j["built"] = {{"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
+                {"crack_solver",
+                 report.crack_solver_built ? nlohmann::json(scene.crack.solver) : nullptr}};
+  j["wall_time_s"] = report.wall_seconds;
+
+  std::vector<std::string> files{"summary.json"};
+  if (scene.output.polygons)
+  {
+    write_particles_csv(set, out.path("particles.csv"));
+    write_particles_vtk(set, out.path("particles.vtk"));
+    files.push_back("particles.csv");
+    files.push_back("particles.vtk");
+  }
+  if (scene.particles.source == ParticleSource::generator)
+    files.push_back("grading.csv");
+
+  // summary.json first without plots, so that the plot script can read it.
+  {
+    std::ofstream f = open(out.path("summary.json"));
+    f << j.dump(2) << '\n';
+  }
+  if (scene.output.plots && scene.output.polygons)
+  {
+    const std::string failure = run_plot_script("plot_assembly.py", out.staging_dir());
+    if (failure.empty())
+    {
+      files.push_back("assembly.png");
+      if (scene.particles.source == ParticleSource::generator)
+        files.push_back("grading.png");
+      j["plots"] = "ok";
+    }
+    else
+    {
+      std::fprintf(stderr, "rubble: warning: no plots: %s\n", failure.c_str());
+      j["plots"] = failure;
+    }
+  }
+  j["files"] = files;
+  std::ofstream f = open(out.path("summary.json"));
+  f << j.dump(2) << '\n';
+}
+
+} // namespace rubble::io

@@ -1,0 +1,1022 @@
+#include "rubble/io/scene_reader.h"
+
+#include "rubble/error.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace rubble::io
+{
+namespace
+{
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// ---------------------------------------------------------------------------------------
+// Units and ranges (in the units the scene is written in).
+
+struct Unit
+{
+  const char* name;
+  double to_si;
+};
+constexpr Unit kOne{"1", 1.0};
+constexpr Unit kPercent{"%", 0.01};
+constexpr Unit kMetre{"m", 1.0};
+constexpr Unit kMillimetre{"mm", 1e-3};
+constexpr Unit kMPa{"MPa", 1e6};
+constexpr Unit kGPa{"GPa", 1e9};
+constexpr Unit kKgPerM3{"kg/m^3", 1.0};
+constexpr Unit kNPerM{"N/m", 1.0};
+constexpr Unit kPerSecond{"1/s", 1.0};
+constexpr Unit kMPerS2{"m/s^2", 1.0};
+
+struct Range
+{
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+
+  bool contains(double x) const
+  {
+    return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+  std::string text() const;
+};
+Range any() { return {}; }
+Range positive() { return {0.0, kInf, true, false}; }
+Range non_negative() { return {0.0, kInf, false, false}; }
+Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+Range half_open(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
+Range open_closed(double lo, double hi) { return {lo, hi, true, false}; } // (lo, hi]
+Range open(double lo, double hi) { return {lo, hi, true, true}; }
+Range at_least(double lo) { return {lo, kInf, false, false}; }
+
+std::string number_text(double x)
+{
+  if (x == kInf)
+    return "inf";
+  if (x == -kInf)
+    return "-inf";
+  std::ostringstream s;
+  s << std::setprecision(10) << x;
+  return s.str();
+}
+
+std::string Range::text() const
+{
+  if (lo == -kInf && hi == kInf)
+    return "";
+  return std::string(lo_open ? "(" : "[") + number_text(lo) + ", " + number_text(hi) +
+         (hi_open || hi == kInf ? ")" : "]");
+}
+
+const char* type_name(const toml::node& n)
+{
+  switch (n.type())
+  {
+  case toml::node_type::string:
+    return "a string";
+  case toml::node_type::integer:
+    return "an integer";
+  case toml::node_type::floating_point:
+    return "a number";
+  case toml::node_type::boolean:
+    return "a boolean";
+  case toml::node_type::array:
+    return "an array";
+  case toml::node_type::table:
+    return "a table";
+  default:
+    return "a date or time";
+  }
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b)
+{
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+  {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+    {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1u : 0u)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ")
+{
+  std::string s;
+  for (const std::string& x : v)
+    s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading context: file name, command-line overrides, and the reference being described.
+
+struct Context
+{
+  std::string file;
+  std::map<std::string, std::string> overrides;  ///< full key path -> "--set ..." text
+  std::map<std::string, std::string> locations;  ///< full key path -> where it was written
+  bool describe = false;
+  std::ostringstream reference;
+
+  std::string where(const toml::source_region& region, const std::string& path) const
+  {
+    if (region.begin.line == 0)
+    {
+      // Written by --set (no source position): name the override, or its closest parent.
+      for (std::string p = path; !p.empty();)
+      {
+        const auto it = overrides.find(p);
+        if (it != overrides.end())
+          return it->second;
+        const std::size_t cut = p.find_last_of(".[");
+        p = cut == std::string::npos ? std::string() : p.substr(0, cut);
+      }
+      return "--set";
+    }
+    return file + ":" + std::to_string(region.begin.line) + ":" +
+           std::to_string(region.begin.column);
+  }
+  std::string location_of(const std::string& path) const
+  {
+    const auto it = locations.find(path);
+    return it != locations.end() ? it->second : file;
+  }
+};
+
+// ---------------------------------------------------------------------------------------
+// Reader: reads the keys of one table into struct fields, checking types, ranges and
+// applicability, and in describe mode writes their reference instead.
+
+class Reader
+{
+public:
+  Reader(Context& ctx, const toml::table* table, std::string path)
+      : ctx_(ctx), table_(ctx.describe ? nullptr : table), path_(std::move(path))
+  {
+  }
+
+  /// A heading in the reference.
+  void section(const std::string& doc)
+  {
+    if (ctx_.describe)
+      ctx_.reference << "\n[" << (path_.empty() ? "top level" : path_) << "]\n  " << doc << "\n";
+  }
+
+  /// Keys that follow apply only when the table's selector (stage type, particle source)
+  /// is one of `kinds`; empty: always.
+  void only_for(std::vector<std::string> kinds, std::string current)
+  {
+    only_for_ = std::move(kinds);
+    current_kind_ = std::move(current);
+  }
+
+  void real(const std::string& key, double& target, Unit unit, Range range,
+            const std::string& doc, bool required = false)
+  {
+    const toml::node* n = lookup(key, [&] { return number_text(target / unit.to_si); },
+                                 std::string("number, ") + unit.name, range.text(), doc,
+                                 required);
+    if (!n)
+      return;
+    double v = 0.0;
+    if (auto i = n->as_integer())
+      v = static_cast<double>(i->get());
+    else if (auto f = n->as_floating_point())
+      v = f->get();
+    else
+      fail(*n, key, "must be a number in " + std::string(unit.name) + ", got " + type_name(*n),
+           "write it as a number, for example " + key + " = " + number_text(target / unit.to_si));
+    if (!std::isfinite(v) || !range.contains(v))
+      fail(*n, key, "= " + number_text(v) + " is outside the allowed range " + range.text(),
+           "give a value in " + range.text() + " (" + unit.name + ")");
+    target = v * unit.to_si;
+  }
+
+  template <class Int>
+  void integer(const std::string& key, Int& target, Range range, const std::string& doc)
+  {
+    const toml::node* n = lookup(key, [&] { return std::to_string(target); }, "integer",
+                                 range.text(), doc);
+    if (!n)
+      return;
+    const auto i = n->as_integer();
+    if (!i)
+      fail(*n, key, std::string("must be an integer, got ") + type_name(*n),
+           "write a whole number without a decimal point");
+    const auto v = i->get();
+    bool fits = std::numeric_limits<Int>::is_signed || v >= 0;
+    if constexpr (sizeof(Int) < sizeof(std::int64_t))
+      fits = fits && v <= static_cast<std::int64_t>(std::numeric_limits<Int>::max()) &&
+             v >= static_cast<std::int64_t>(std::numeric_limits<Int>::min());
+    if (!fits || !range.contains(static_cast<double>(v)))
+      fail(*n, key, "= " + std::to_string(v) + " is outside the allowed range " + range.text(),
+           "give a whole number in " + range.text());
+    target = static_cast<Int>(v);
+  }
+
+  void boolean(const std::string& key, bool& target, const std::string& doc)
+  {
+    const toml::node* n =
+        lookup(key, [&] { return std::string(target ? "true" : "false"); }, "boolean", "", doc);
+    if (!n)
+      return;
+    const auto b = n->as_boolean();
+    if (!b)
+      fail(*n, key, std::string("must be true or false, got ") + type_name(*n),
+           "write " + key + " = true or " + key + " = false");
+    target = b->get();
+  }
+
+  void text(const std::string& key, std::string& target, const std::string& doc)
+  {
+    const toml::node* n = lookup(key, [&] { return "\"" + target + "\""; }, "string", "", doc);
+    if (!n)
+      return;
+    const auto s = n->as_string();
+    if (!s)
+      fail(*n, key, std::string("must be a string, got ") + type_name(*n),
+           "put the value in double quotes");
+    target = s->get();
+  }
+
+  /// A string from a fixed set of names.
+  void name(const std::string& key, std::string& target, const std::vector<std::string>& options,
+            const std::string& doc, bool required = false)
+  {
+    const toml::node* n = lookup(key, [&] { return "\"" + target + "\""; }, "string",
+                                 "one of: " + join(options), doc, required);
+    if (!n)
+      return;
+    const auto s = n->as_string();
+    if (!s)
+      fail(*n, key, std::string("must be a string, got ") + type_name(*n),
+           "write one of: " + join(options));
+    if (std::find(options.begin(), options.end(), s->get()) == options.end())
+    {
+      std::string hint = "write one of: " + join(options);
+      if (const std::string near = nearest(s->get(), options); !near.empty())
+        hint = "did you mean \"" + near + "\"? (" + hint + ")";
+      fail(*n, key, "'" + s->get() + "' is not a valid choice", hint);
+    }
+    target = s->get();
+  }
+
+  /// A name that selects an enumerator.
+  template <class E>
+  void choice(const std::string& key, E& target,
+              const std::vector<std::pair<std::string, E>>& options, const std::string& doc,
+              bool required = false)
+  {
+    std::vector<std::string> names;
+    std::string current;
+    for (const auto& [n, e] : options)
+    {
+      names.push_back(n);
+      if (e == target)
+        current = n;
+    }
+    name(key, current, names, doc, required);
+    for (const auto& [n, e] : options)
+      if (n == current)
+        target = e;
+  }
+
+  void vec2(const std::string& key, Vec2& target, Unit unit, const std::string& doc)
+  {
+    const toml::node* n = lookup(
+        key,
+        [&] {
+          return "[" + number_text(target.x() / unit.to_si) + ", " +
+                 number_text(target.y() / unit.to_si) + "]";
+        },
+        std::string("[x, y], ") + unit.name, "", doc);
+    if (!n)
+      return;
+    target = point(*n, key, unit);
+  }
+
+  /// An array of [x, y] points, e.g. the vertices of a polygon.
+  void points(const std::string& key, std::vector<Vec2>& target, Unit unit,
+              const std::string& doc, bool required = false)
+  {
+    const toml::node* n =
+        lookup(key, [] { return std::string("(none)"); },
+               std::string("[[x, y], ...], ") + unit.name, "", doc, required);
+    if (!n)
+      return;
+    const auto a = n->as_array();
+    if (!a)
+      fail(*n, key, std::string("must be an array of [x, y] points, got ") + type_name(*n),
+           "write for example " + key + " = [[0, 0], [1, 0], [0, 1]]");
+    target.clear();
+    for (const toml::node& p : *a)
+      target.push_back(point(p, key, unit));
+  }
+
+  /// Calls `read(sub_reader)` for the sub-table `key` if it is present (or, when describing,
+  /// once with the defaults). Returns whether it was present.
+  template <class Fn>
+  bool table(const std::string& key, Fn&& read)
+  {
+    known_.insert(key);
+    if (ctx_.describe)
+    {
+      Reader sub(ctx_, nullptr, join_path(key));
+      read(sub);
+      return false;
+    }
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    if (!n)
+      return false;
+    const auto t = n->as_table();
+    if (!t)
+      fail(*n, key, std::string("must be a table, got ") + type_name(*n),
+           "write it as a section [" + join_path(key) + "] with keys below it");
+    check_applies(*n, key);
+    Reader sub(ctx_, t, join_path(key));
+    read(sub);
+    sub.finish();
+    return true;
+  }
+
+  /// Calls `read(sub_reader, index)` for each table of the array of tables `key`.
+  /// Returns the number of tables (when describing, calls once with index -1).
+  template <class Fn>
+  int tables(const std::string& key, Fn&& read)
+  {
+    known_.insert(key);
+    if (ctx_.describe)
+    {
+      Reader sub(ctx_, nullptr, join_path(key) + "[]");
+      read(sub, -1);
+      return 0;
+    }
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    if (!n)
+      return 0;
+    const auto a = n->as_array();
+    if (!a || !a->is_array_of_tables())
+      fail(*n, key, std::string("must be an array of tables, got ") + type_name(*n),
+           "write each entry as a section [[" + join_path(key) + "]]");
+    check_applies(*n, key);
+    int i = 0;
+    for (const toml::node& e : *a)
+    {
+      Reader sub(ctx_, e.as_table(), join_path(key) + "[" + std::to_string(i) + "]");
+      read(sub, i);
+      sub.finish();
+      ++i;
+    }
+    return i;
+  }
+
+  /// Every key of the table must have been read: the rest are unknown.
+  void finish()
+  {
+    if (!table_)
+      return;
+    for (auto&& [k, v] : *table_)
+    {
+      const std::string key(k.str());
+      if (known_.count(key))
+        continue;
+      std::string hint = "remove it, or see `rubble help scene` for the keys of [" +
+                         (path_.empty() ? std::string("top level") : path_) + "]";
+      const std::vector<std::string> candidates(known_.begin(), known_.end());
+      if (const std::string near = nearest(key, candidates); !near.empty())
+        hint = "did you mean '" + near + "'? (" + hint + ")";
+      throw Error("unknown key '" + join_path(key) + "'", hint,
+                  ctx_.where(k.source(), join_path(key)));
+    }
+  }
+
+  const std::string& path() const { return path_; }
+  /// Where the key `full_path` was written (after it was read).
+  std::string location(const std::string& full_path) const { return ctx_.location_of(full_path); }
+  std::string join_path(const std::string& key) const
+  {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+  /// Location of the table itself (for checks across keys).
+  std::string where_table() const
+  {
+    return table_ ? ctx_.where(table_->source(), path_) : ctx_.file;
+  }
+
+private:
+  template <class DefaultText>
+  const toml::node* lookup(const std::string& key, DefaultText&& default_text,
+                           const std::string& type, const std::string& range,
+                           const std::string& doc, bool required = false)
+  {
+    known_.insert(key);
+    if (ctx_.describe)
+    {
+      std::string d = doc;
+      if (!only_for_.empty())
+        d += " (only for: " + join(only_for_) + ")";
+      ctx_.reference << "  " << std::left << std::setw(28) << key << std::setw(22) << type
+                     << (required ? std::string("required") : "default " + default_text());
+      if (!range.empty())
+        ctx_.reference << "  " << range;
+      ctx_.reference << "\n      " << d << "\n";
+      return nullptr;
+    }
+    const toml::node* n = table_ ? table_->get(key) : nullptr;
+    if (!n)
+    {
+      if (required)
+        throw Error("[" + path_ + "] needs the key '" + key + "'",
+                    "add " + key + " = ... (see `rubble help scene`)", where_table());
+      return nullptr;
+    }
+    check_applies(*n, key);
+    ctx_.locations[join_path(key)] = ctx_.where(n->source(), join_path(key));
+    return n;
+  }
+
+  void check_applies(const toml::node& n, const std::string& key)
+  {
+    if (!only_for_.empty() &&
+        std::find(only_for_.begin(), only_for_.end(), current_kind_) == only_for_.end())
+      fail(n, key, "does not apply to '" + current_kind_ + "' (it applies to: " +
+                       join(only_for_) + ")",
+           "remove it, or change the selector of [" + path_ + "]");
+  }
+
+  Vec2 point(const toml::node& n, const std::string& key, Unit unit)
+  {
+    const auto a = n.as_array();
+    if (!a || a->size() != 2)
+      fail(n, key, "needs points written as [x, y]", "write each point as [x, y] in " +
+                                                          std::string(unit.name));
+    double xy[2];
+    for (int i = 0; i < 2; ++i)
+    {
+      const toml::node& c = *a->get(static_cast<std::size_t>(i));
+      if (auto v = c.as_integer())
+        xy[i] = static_cast<double>(v->get());
+      else if (auto f = c.as_floating_point())
+        xy[i] = f->get();
+      else
+        fail(c, key, std::string("has a coordinate that is ") + type_name(c),
+             "coordinates are numbers");
+      if (!std::isfinite(xy[i]))
+        fail(c, key, "has a coordinate that is not finite", "coordinates are finite numbers");
+    }
+    return Vec2(xy[0], xy[1]) * unit.to_si;
+  }
+
+  static std::string nearest(const std::string& word, const std::vector<std::string>& options)
+  {
+    std::string best;
+    std::size_t best_d = std::max<std::size_t>(2, word.size() / 3) + 1;
+    for (const std::string& o : options)
+    {
+      const std::size_t d = edit_distance(word, o);
+      if (d < best_d)
+      {
+        best_d = d;
+        best = o;
+      }
+    }
+    return best;
+  }
+
+  [[noreturn]] void fail(const toml::node& n, const std::string& key, const std::string& problem,
+                         const std::string& hint) const
+  {
+    throw Error("'" + join_path(key) + "' " + problem, hint,
+                ctx_.where(n.source(), join_path(key)));
+  }
+
+  Context& ctx_;
+  const toml::table* table_;
+  std::string path_;
+  std::set<std::string> known_;
+  std::vector<std::string> only_for_;
+  std::string current_kind_;
+};
+
+// ---------------------------------------------------------------------------------------
+// The scene's keys. This is the one place where keys, units, ranges and meanings are given.
+
+void read_material(Reader& r, MaterialDef& m)
+{
+  r.section("A material; particles refer to it by name. Defaults: Table 2 of the paper.");
+  r.text("name", m.name, "name that particles.material and polygons refer to");
+  r.real("density_kg_m3", m.density, kKgPerM3, positive(), "mass density");
+  r.real("youngs_modulus_gpa", m.youngs_modulus, kGPa, positive(),
+         "Young's modulus E (the paper's Table 2 loses it; a 2D traction-loaded particle's "
+         "stress does not depend on it)");
+  r.real("poisson_ratio", m.poisson_ratio, kOne, half_open(0.0, 0.5), "Poisson's ratio");
+  r.real("ucs_mpa", m.ucs, kMPa, positive(),
+         "uniaxial compressive strength sigma_ci of the intact rock (Hoek-Brown)");
+  r.real("hoek_brown_mi", m.hoek_brown_mi, kOne, positive(), "Hoek-Brown constant m_i");
+}
+
+void read_particles(Reader& r, ParticleSetDef& p)
+{
+  r.section("The particle set: the paper's generator (angular polygons inscribed in ellipses, "
+            "sized by a grading curve, placed loosely in a circle) or an explicit list.");
+  static const std::vector<std::pair<std::string, ParticleSource>> sources{
+      {"generator", ParticleSource::generator}, {"explicit", ParticleSource::explicit_list}};
+  r.choice("source", p.source, sources, "where the particles come from");
+  const std::string source = p.source == ParticleSource::generator ? "generator" : "explicit";
+  r.text("material", p.material, "material of the particles (a [[material]] name)");
+  r.only_for({"generator"}, source);
+  r.integer("count", p.count, closed(1, 1e7), "number of particles");
+  r.integer("shape_types", p.shape.n_types, closed(1, 1e4),
+            "number of particle types (the paper uses a limited set of shapes)");
+  r.integer("edges_min", p.shape.edges_min, closed(3, 64), "fewest edges of a type");
+  r.integer("edges_max", p.shape.edges_max, closed(3, 64), "most edges of a type");
+  r.real("aspect_ratio_min", p.shape.aspect_ratio_min, kOne, at_least(1.0),
+         "smallest aspect ratio of the ellipse a type is inscribed in");
+  r.real("aspect_ratio_max", p.shape.aspect_ratio_max, kOne, at_least(1.0),
+         "largest aspect ratio of the ellipse");
+  r.real("angular_jitter", p.shape.angular_jitter, kOne, half_open(0.0, 1.0),
+         "random shift of the vertex angles, as a fraction of the even spacing (0: regular)");
+  r.real("solid_fraction", p.placement.solid_fraction, kOne, open(0.0, 1.0),
+         "solid area / circle area, sizes the placement circle when region_diameter_m = 0");
+  r.real("region_diameter_m", p.placement.region_diameter, kMetre, non_negative(),
+         "diameter of the placement circle; 0: from solid_fraction");
+  r.vec2("centre_m", p.placement.centre, kMetre, "centre of the placement circle");
+  r.integer("max_attempts", p.placement.max_attempts, closed(1, 1e9),
+            "random positions tried per particle before the placement gives up");
+  const int n_grading = r.tables("grading", [&](Reader& g, int i) {
+    g.section("One point of the grading curve (mass passing against equivalent diameter), "
+              "finest first. Default: 0 % at 35 mm, 100 % at 57 mm (the paper's Fig. 12 range).");
+    GradingPoint pt;
+    double passing_percent = 0.0;
+    g.real("diameter_mm", pt.diameter, kMillimetre, positive(),
+           "equivalent diameter (circle of the same area)", true);
+    g.real("passing_percent", passing_percent, kOne, closed(0.0, 100.0),
+           "mass percentage of particles finer than diameter_mm", true);
+    pt.passing = passing_percent / 100.0;
+    if (i == 0)
+      p.grading.clear();
+    if (i >= 0)
+      p.grading.push_back(pt);
+  });
+  (void)n_grading;
+  r.only_for({"explicit"}, source);
+  r.tables("polygon", [&](Reader& g, int i) {
+    g.section("One explicitly given particle (particles.source = \"explicit\").");
+    ExplicitParticleDef e;
+    g.points("vertices_m", e.vertices, kMetre,
+             "vertices of a convex polygon, in order around it (either direction)", true);
+    g.text("material", e.material, "material name; empty: particles.material");
+    if (i >= 0)
+    {
+      try
+      {
+        ConvexPolygon check(e.vertices);
+      }
+      catch (const Error& err)
+      {
+        throw Error("'" + g.join_path("vertices_m") + "' is not a valid particle: " +
+                        err.problem(),
+                    err.hint(), g.location(g.join_path("vertices_m")));
+      }
+      p.explicit_particles.push_back(std::move(e));
+    }
+  });
+  r.only_for({}, "");
+}
+
+void read_stage(Reader& r, StageDef& s, int index)
+{
+  r.section("One loading stage; stages run in the order given.");
+  static const std::vector<std::pair<std::string, StageType>> types{
+      {"isotropic_compaction", StageType::isotropic_compaction},
+      {"relax", StageType::relax},
+      {"hydrostatic", StageType::hydrostatic},
+      {"biaxial_shear", StageType::biaxial_shear}};
+  r.choice("type", s.type, types, "what the stage does", true);
+  std::string type;
+  for (const auto& [n, t] : types)
+    if (t == s.type)
+      type = n;
+  s.name = type + " " + std::to_string(index + 1);
+  r.text("name", s.name, "name shown in progress and outputs (default: type and number)");
+  r.integer("max_cycles", s.max_cycles, closed(1, 1e15), "DEM cycles at most");
+  r.only_for({"isotropic_compaction"}, type);
+  r.real("strain_rate_per_s", s.strain_rate, kPerSecond, positive(),
+         "isotropic compaction strain rate");
+  r.real("target_void_ratio", s.target_void_ratio, kOne, positive(),
+         "compaction stops at this void ratio (void area / solid area)");
+  r.real("compaction_friction", s.compaction_friction, kOne, any(),
+         "friction coefficient while compacting; negative: the scene's friction");
+  r.only_for({"relax", "hydrostatic"}, type);
+  r.real("unbalanced_force_ratio", s.unbalanced_force_ratio, kOne, positive(),
+         "static when the mean unbalanced force over the mean contact force is below this");
+  r.only_for({"hydrostatic"}, type);
+  r.real("pressure_mpa", s.pressure, kMPa, positive(), "hydrostatic pressure to reach");
+  r.only_for({"hydrostatic", "biaxial_shear"}, type);
+  r.real("stress_tolerance", s.stress_tolerance, kOne, positive(),
+         "relative tolerance of the stress servo");
+  r.only_for({"biaxial_shear"}, type);
+  r.real("confining_pressure_mpa", s.confining_pressure, kMPa, positive(),
+         "constant horizontal stress during shear");
+  r.real("axial_strain_rate_per_s", s.axial_strain_rate, kPerSecond, positive(),
+         "vertical compression strain rate");
+  r.real("max_axial_strain_percent", s.max_axial_strain, kPercent, open_closed(0.0, 100.0),
+         "shear ends at this axial strain");
+  r.only_for({}, "");
+}
+
+template <class Def>
+void read_effect(Reader& r, const std::string& key, std::optional<Def>& target,
+                 const std::string& doc, void (*keys)(Reader&, Def&))
+{
+  r.table(key, [&](Reader& e) {
+    e.section(doc + " Declaring the table switches the effect on.");
+    Def d;
+    bool enabled = true;
+    e.boolean("enabled", enabled, "false switches the effect off without removing the table");
+    keys(e, d);
+    if (enabled)
+      target = d;
+  });
+}
+
+void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
+{
+  Reader r(ctx, root, "");
+  r.section("A rubble scene. Every quantity carries its unit in its key; inside, rubble "
+            "uses SI units. A table that is not declared is not built and costs nothing.");
+  r.text("title", s.title, "free text, copied to the outputs");
+  r.integer("seed", s.seed, non_negative(), "seed of every random choice (reproducible)");
+
+  int n_materials = r.tables("material", [&](Reader& m, int i) {
+    MaterialDef def;
+    read_material(m, def);
+    if (i == 0)
+      s.materials.clear();
+    if (i >= 0)
+      s.materials.push_back(def);
+  });
+  (void)n_materials;
+
+  r.table("particles", [&](Reader& p) { read_particles(p, s.particles); });
+
+  r.table("boundary", [&](Reader& b) {
+    b.section("The boundary of the assembly. Without this table there is none.");
+    static const std::vector<std::pair<std::string, BoundaryType>> types{
+        {"none", BoundaryType::none},
+        {"rubber_ring", BoundaryType::rubber_ring},
+        {"servo_walls", BoundaryType::servo_walls}};
+    b.choice("type", s.boundary.type, types,
+             "rubber_ring: the paper's (boundary particles on the convex envelope); "
+             "servo_walls: four rigid servo-controlled walls");
+  });
+
+  r.tables("stage", [&](Reader& st, int i) {
+    StageDef def;
+    read_stage(st, def, std::max(i, 0));
+    if (i >= 0)
+      s.stages.push_back(def);
+  });
+
+  r.table("dem", [&](Reader& d) {
+    d.section("The DEM engine and its parameters (defaults: Table 2 of the paper).");
+    d.name("engine", s.dem.engine, {"polygon", "box2d"},
+           "polygon: rubble's overlap-area engine; box2d: Box2D 2.4 for cross-checks");
+    d.real("thickness_m", s.dem.thickness, kMetre, positive(), "out-of-plane thickness");
+    d.real("normal_stiffness_n_m", s.dem.normal_stiffness, kNPerM, positive(),
+           "contact normal stiffness");
+    d.real("tangential_stiffness_n_m", s.dem.tangential_stiffness, kNPerM, non_negative(),
+           "contact tangential stiffness");
+    d.real("time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 1.0),
+           "time step = safety x sqrt(m_min / k_n); above 1 the explicit scheme is unstable");
+  });
+
+  r.table("crack", [&](Reader& c) {
+    c.section("The crack solver, used when [effects.breakage] is declared, and for specimen "
+              "tests.");
+    c.name("solver", s.crack.solver, {"xfem", "fem_line"},
+           "xfem: Heaviside-enriched XFEM (deal.II); fem_line: the FEM breakage-path predictor");
+    static const std::vector<std::pair<std::string, ElementType>> elements{
+        {"q1", ElementType::q1}, {"p1", ElementType::p1}, {"q2", ElementType::q2}};
+    c.choice("element", s.crack.element, elements,
+             "q1: FE_Q(1) quadrilaterals; p1: linear triangles (the paper's); q2: FE_Q(2)");
+    static const std::vector<std::pair<std::string, MeshKind>> meshes{
+        {"structured", MeshKind::structured}, {"unstructured", MeshKind::unstructured}};
+    c.choice("mesh", s.crack.mesh, meshes, "mesh of each particle");
+    c.integer("target_elements", s.crack.target_elements, closed(4, 1e6),
+              "elements per particle (the paper: about 120)");
+    static const std::vector<std::pair<std::string, SupportScheme>> supports{
+        {"statically_determinate", SupportScheme::statically_determinate},
+        {"inertia_relief", SupportScheme::inertia_relief}};
+    c.choice("support", s.crack.support, supports,
+             "statically_determinate: the paper's two constrained contacts; inertia_relief: "
+             "three rigid-body constraints, independent of the contacts");
+    static const std::vector<std::pair<std::string, PlaneModel>> planes{
+        {"stress", PlaneModel::stress}, {"strain", PlaneModel::strain}};
+    c.choice("plane", s.crack.plane, planes, "plane stress or plane strain");
+  });
+
+  r.table("effects", [&](Reader& e) {
+    e.section("Physical effects. Only the declared ones are simulated.");
+    read_effect<GravityDef>(e, "gravity", s.effects.gravity, "Gravity.",
+                            [](Reader& g, GravityDef& d) {
+                              g.vec2("acceleration_m_s2", d.acceleration, kMPerS2,
+                                     "gravitational acceleration");
+                            });
+    read_effect<FrictionDef>(e, "friction", s.effects.friction, "Coulomb contact friction.",
+                             [](Reader& g, FrictionDef& d) {
+                               g.real("coefficient", d.coefficient, kOne, non_negative(),
+                                      "friction coefficient mu (Table 2: 0.5)");
+                             });
+    read_effect<LocalDampingDef>(e, "local_damping", s.effects.local_damping,
+                                 "Cundall's local non-viscous damping.",
+                                 [](Reader& g, LocalDampingDef& d) {
+                                   g.real("coefficient", d.coefficient, kOne, half_open(0.0, 1.0),
+                                          "damping coefficient");
+                                 });
+    read_effect<ViscousDampingDef>(e, "viscous_damping", s.effects.viscous_damping,
+                                   "Viscous contact damping.",
+                                   [](Reader& g, ViscousDampingDef& d) {
+                                     g.real("ratio", d.ratio, kOne, closed(0.0, 1.0),
+                                            "fraction of the critical contact damping");
+                                   });
+    read_effect<BreakageDef>(
+        e, "breakage", s.effects.breakage, "Particle breakage (DEM-XFEM coupling).",
+        [](Reader& g, BreakageDef& d) {
+          g.real("interval_percent", d.interval_percent, kOne, open_closed(0.0, 100.0),
+                 "DEM cycles between breakage rounds, % of the total cycles (paper: 0.4)");
+          double percent = d.min_fragment_fraction * 100.0;
+          g.real("min_fragment_percent", percent, kOne, half_open(0.0, 50.0),
+                 "a split that leaves a fragment below this % of the parent's area is not made");
+          d.min_fragment_fraction = percent / 100.0;
+        });
+  });
+
+  r.table("output", [&](Reader& o) {
+    o.section("What `rubble run` writes under --out.");
+    o.boolean("polygons", s.output.polygons,
+              "particle polygons as particles.csv and particles.vtk (ParaView)");
+    o.boolean("plots", s.output.plots, "PNG plots (Debian's python3-matplotlib)");
+  });
+  r.finish();
+}
+
+// ---------------------------------------------------------------------------------------
+// Checks across keys, with the location of the key at fault.
+
+void check_scene(const Context& ctx, const SceneDef& s)
+{
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < s.materials.size(); ++i)
+  {
+    const std::string path = "material[" + std::to_string(i) + "].name";
+    if (!names.insert(s.materials[i].name).second)
+      throw Error("two materials are called '" + s.materials[i].name + "'",
+                  "give every [[material]] its own name", ctx.location_of(path));
+  }
+  if (s.material_index(s.particles.material) < 0)
+    throw Error("particles.material '" + s.particles.material + "' is not a defined material",
+                "define it with [[material]] name = \"" + s.particles.material +
+                    "\", or use one of the defined names",
+                ctx.location_of("particles.material"));
+  for (std::size_t i = 0; i < s.particles.explicit_particles.size(); ++i)
+  {
+    const std::string& m = s.particles.explicit_particles[i].material;
+    if (!m.empty() && s.material_index(m) < 0)
+      throw Error("material '" + m + "' is not defined", "define it with [[material]]",
+                  ctx.location_of("particles.polygon[" + std::to_string(i) + "].material"));
+  }
+  const ParticleSetDef& p = s.particles;
+  if (p.source == ParticleSource::generator)
+  {
+    if (p.shape.edges_max < p.shape.edges_min)
+      throw Error("particles.edges_max is smaller than particles.edges_min",
+                  "make edges_max >= edges_min", ctx.location_of("particles.edges_max"));
+    if (p.shape.aspect_ratio_max < p.shape.aspect_ratio_min)
+      throw Error("particles.aspect_ratio_max is smaller than particles.aspect_ratio_min",
+                  "make aspect_ratio_max >= aspect_ratio_min",
+                  ctx.location_of("particles.aspect_ratio_max"));
+    try
+    {
+      validate_grading(p.grading);
+    }
+    catch (const Error& e)
+    {
+      throw e.located_at(ctx.location_of("particles.grading[0].diameter_mm"));
+    }
+  }
+  else if (p.explicit_particles.empty())
+    throw Error("particles.source is \"explicit\" but no [[particles.polygon]] is given",
+                "add [[particles.polygon]] tables with vertices_m", ctx.location_of("particles.source"));
+
+  if (!s.stages.empty() && s.boundary.type == BoundaryType::none)
+    throw Error("the scene has loading stages but no boundary to apply them",
+                "add [boundary] with type = \"rubber_ring\" or \"servo_walls\"",
+                ctx.location_of("stage[0].type"));
+}
+
+// ---------------------------------------------------------------------------------------
+// Command-line overrides: --set key.path=value
+
+struct PathSegment
+{
+  std::string name;
+  long index = -1;  ///< array element, or -1
+};
+
+std::vector<PathSegment> parse_path(const std::string& path, const std::string& spec)
+{
+  const std::string fix = "write --set key.path=value, e.g. --set dem.engine=box2d or "
+                          "--set stage[1].pressure_mpa=2";
+  std::vector<PathSegment> out;
+  std::stringstream ss(path);
+  std::string part;
+  while (std::getline(ss, part, '.'))
+  {
+    PathSegment seg;
+    const std::size_t open = part.find('[');
+    seg.name = part.substr(0, open);
+    if (open != std::string::npos)
+    {
+      const std::size_t close = part.find(']', open);
+      if (close == std::string::npos || close + 1 != part.size())
+        throw Error("cannot read the key path '" + path + "'", fix, "--set " + spec);
+      try
+      {
+        seg.index = std::stol(part.substr(open + 1, close - open - 1));
+      }
+      catch (const std::exception&)
+      {
+        throw Error("cannot read the index in '" + part + "'", fix, "--set " + spec);
+      }
+      if (seg.index < 0)
+        throw Error("negative index in '" + part + "'", fix, "--set " + spec);
+    }
+    if (seg.name.empty())
+      throw Error("empty key in the path '" + path + "'", fix, "--set " + spec);
+    out.push_back(seg);
+  }
+  if (out.empty())
+    throw Error("no key path before '='", fix, "--set " + spec);
+  return out;
+}
+
+void insert_value(toml::table& t, const std::string& key, const std::string& value)
+{
+  // The value is TOML; a bare word that TOML cannot read is a string.
+  toml::table parsed;
+  try
+  {
+    parsed = toml::parse("v = " + value);
+  }
+  catch (const toml::parse_error&)
+  {
+    t.insert_or_assign(key, value);
+    return;
+  }
+  const toml::node& n = *parsed.get("v");
+  if (auto s = n.as_string())
+    t.insert_or_assign(key, s->get());
+  else if (auto i = n.as_integer())
+    t.insert_or_assign(key, i->get());
+  else if (auto f = n.as_floating_point())
+    t.insert_or_assign(key, f->get());
+  else if (auto b = n.as_boolean())
+    t.insert_or_assign(key, b->get());
+  else if (auto a = n.as_array())
+    t.insert_or_assign(key, *a);
+  else if (auto tb = n.as_table())
+    t.insert_or_assign(key, *tb);
+  else
+    t.insert_or_assign(key, value);
+}
+
+void apply_override(Context& ctx, toml::table& root, const std::string& spec)
+{
+  const std::size_t eq = spec.find('=');
+  if (eq == std::string::npos)
+    throw Error("'" + spec + "' has no '='",
+                "write --set key.path=value, e.g. --set dem.engine=box2d", "--set " + spec);
+  const std::string path = spec.substr(0, eq);
+  const std::string value = spec.substr(eq + 1);
+  const std::vector<PathSegment> segs = parse_path(path, spec);
+
+  toml::table* cur = &root;
+  std::string full;
+  for (std::size_t k = 0; k < segs.size(); ++k)
+  {
+    const PathSegment& seg = segs[k];
+    full += (full.empty() ? "" : ".") + seg.name;
+    const bool last = k + 1 == segs.size();
+    if (last && seg.index < 0)
+    {
+      insert_value(*cur, seg.name, value);
+      ctx.overrides[full] = "--set " + spec;
+      return;
+    }
+    if (seg.index >= 0)
+    {
+      toml::array* a = cur->get_as<toml::array>(seg.name);
+      if (!a || !a->is_array_of_tables())
+        throw Error("'" + full + "' is not an array of tables in the scene",
+                    "only existing [[" + full + "]] entries can be addressed by index",
+                    "--set " + spec);
+      if (static_cast<std::size_t>(seg.index) >= a->size())
+        throw Error("'" + full + "[" + std::to_string(seg.index) + "]' does not exist: the "
+                        "scene has " + std::to_string(a->size()) + " [[" + full + "]] entries",
+                    "count from 0", "--set " + spec);
+      if (last)
+        throw Error("a whole array element cannot be replaced", "set one of its keys instead",
+                    "--set " + spec);
+      full += "[" + std::to_string(seg.index) + "]";
+      cur = a->get(static_cast<std::size_t>(seg.index))->as_table();
+      continue;
+    }
+    toml::node* n = cur->get(seg.name);
+    if (!n)
+    {
+      cur->insert(seg.name, toml::table{});
+      n = cur->get(seg.name);
+      ctx.overrides[full] = "--set " + spec;
+    }
+    if (!n->is_table())
+      throw Error("'" + full + "' is not a table, so it has no key '" + segs[k + 1].name + "'",
+                  "check the key path with `rubble help scene`", "--set " + spec);
+    cur = n->as_table();
+  }
+}
+
+SceneDef read(toml::table& root, Context& ctx, const std::vector<std::string>& overrides)
+{
+  // In place: a copied toml::table loses the source positions that error messages need.
+  for (const std::string& o : overrides)
+    apply_override(ctx, root, o);
+  SceneDef scene;
+  read_scene_keys(ctx, &root, scene);
+  check_scene(ctx, scene);
+  return scene;
+}
+
+} // namespace
+
+SceneDef read_scene_string(const std::string& text, const std::string& source_name,
+                           const std::vector<std::string>& overrides)
+{
+  Context ctx;
+  ctx.file = source_name;
+  toml::table parsed;
+  try
+  {
+    parsed = toml::parse(text, source_name);
+  }
+  catch (const toml::parse_error& e)
+  {
+    const auto& b = e.source().begin;
+    throw Error("TOML syntax: " + std::string(e.description()),
+                "fix the syntax at that position (https://toml.io describes TOML)",
+                source_name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column));
+  }
+  return read(parsed, ctx, overrides);
+}
+
+SceneDef read_scene_file(const std::string& path, const std::vector<std::string>& overrides)
+{
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw Error("cannot open the scene file '" + path + "'",
+                "check the path; scenes are TOML files such as examples/quickstart.toml", path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return read_scene_string(buffer.str(), path, overrides);
+}
+
+std::string scene_reference()
+{
+  Context ctx;
+  ctx.describe = true;
+  SceneDef scene;
+  read_scene_keys(ctx, nullptr, scene);
+  return "rubble scene reference (TOML). Keys: name, type and unit, default, allowed range.\n"
+         "Tables in [brackets], arrays of tables with [] (written [[name]] in a scene).\n" +
+         ctx.reference.str();
+}
+
+} // namespace rubble::io

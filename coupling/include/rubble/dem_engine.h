@@ -1,0 +1,115 @@
+#pragma once
+/// @file
+/// The contract of a DEM engine (implemented in dem_backend/: "polygon", "box2d").
+///
+/// Lifecycle:
+///  1. construct from a DemDef and the declared effects (the backend registry does this);
+///  2. add_particle() for every particle, and set_boundary();
+///  3. repeat: step(n) ... contact_loads() / particle_states() / assembly_stress();
+///     apply_breakage() between steps;
+///  4. destroy.
+///
+/// Units: SI. Lengths m, forces N, masses kg, time s. A 2D engine works per `thickness`
+/// (DemDef::thickness): masses are density * area * thickness, and forces are the forces on
+/// the whole thickness.
+///
+/// Virtual calls are coarse (per step, per batch of events): never per contact.
+
+#include "rubble/geometry/convex_polygon.h"
+#include "rubble/particle_id.h"
+#include "rubble/scene_def.h"
+
+#include <string_view>
+#include <vector>
+
+namespace rubble
+{
+
+/// What is needed to add one particle.
+struct ParticleDef
+{
+  ConvexPolygon shape;            ///< world coordinates at creation
+  int material = 0;               ///< index into SceneDef::materials
+  Vec2 velocity{0.0, 0.0};        ///< m/s, of the centroid
+  double angular_velocity = 0.0;  ///< rad/s
+};
+
+/// The state of one particle, as reported after a step.
+struct ParticleState
+{
+  ParticleId id;
+  Vec2 position{0.0, 0.0};        ///< m, centroid
+  double angle = 0.0;             ///< rad, rotation since creation
+  Vec2 velocity{0.0, 0.0};        ///< m/s
+  double angular_velocity = 0.0;  ///< rad/s
+  int material = 0;
+  bool on_boundary = false;       ///< a boundary particle (never broken, paper §4)
+};
+
+/// One contact force acting on a particle. A contact between two particles appears twice,
+/// once for each, with opposite forces at the same point.
+struct ContactLoad
+{
+  ParticleId particle;            ///< the particle the force acts on
+  ParticleId partner;             ///< the other particle, or kWallPartner
+  Vec2 point{0.0, 0.0};           ///< m, world coordinates
+  Vec2 force{0.0, 0.0};           ///< N, world frame, on `particle`
+};
+
+/// Replace `parent` by two particles (a crack reached its boundary).
+/// Post: the children inherit the parent's material and rigid-body velocity field.
+struct BreakageEvent
+{
+  ParticleId parent;
+  ConvexPolygon child_a;  ///< world coordinates
+  ConvexPolygon child_b;  ///< world coordinates
+};
+
+/// Average stress of the assembly (Love-Weber, sum of f (x) l over the area), Pa.
+/// Compression positive, as in soil mechanics. sigma_1 >= sigma_2 are its principal values.
+struct AssemblyStress
+{
+  Mat2 tensor = Mat2::Zero();
+  double sigma_1 = 0.0;
+  double sigma_2 = 0.0;
+};
+
+class DemEngine
+{
+public:
+  virtual ~DemEngine() = default;
+
+  /// The registry name ("polygon", "box2d").
+  virtual std::string_view name() const = 0;
+
+  /// @post the particle exists with a fresh id; its mass is density * area * thickness.
+  virtual ParticleId add_particle(const ParticleDef& def) = 0;
+  /// @pre `id` is alive. @post it and all its contacts are gone; `id` becomes stale.
+  virtual void remove_particle(ParticleId id) = 0;
+  /// True if `id` refers to a particle that exists (not removed, generation matches).
+  virtual bool alive(ParticleId id) const = 0;
+  virtual std::size_t n_particles() const = 0;
+
+  /// Advance `n_cycles` time steps of time_step() each.
+  virtual void step(int n_cycles) = 0;
+  /// s, the step in use (critical step times the safety factor).
+  virtual double time_step() const = 0;
+
+  /// Appends the current contact loads, grouped by particle in increasing id order.
+  virtual void contact_loads(std::vector<ContactLoad>& out) const = 0;
+  /// Appends the state of every particle, in increasing id order.
+  virtual void particle_states(std::vector<ParticleState>& out) const = 0;
+  /// The current shape of a particle, world coordinates. @pre alive(id).
+  virtual ConvexPolygon shape(ParticleId id) const = 0;
+
+  /// Applies a batch of breakage events in order and appends the two child ids of each
+  /// event to `children` (child_a then child_b).
+  /// @pre every parent is alive; each child's area is positive and the two add up to the
+  ///      parent's area. @post parents are removed; no contact refers to them.
+  virtual void apply_breakage(const std::vector<BreakageEvent>& events,
+                              std::vector<ParticleId>& children) = 0;
+
+  virtual AssemblyStress assembly_stress() const = 0;
+};
+
+} // namespace rubble

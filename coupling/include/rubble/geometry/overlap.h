@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// Intersection of two convex polygons: the overlap that drives the DEM contact force.
+///
+/// The overlap polygon is the part common to both. Its area and centroid give the magnitude
+/// and the point of application of the contact force; the *contact chord* joins the two
+/// points where the two boundaries cross, and the contact normal is perpendicular to it.
+///
+/// Degenerate cases and what they give (never NaN):
+/// - apart, or touching without overlap (vertex on vertex, vertex on edge, edge on edge):
+///   `area == 0`, `polygon` empty; `centroid` is the mean of the touching points when there are
+///   any (the would-be contact point), otherwise the midpoint of the two centroids;
+/// - one polygon inside the other: the overlap is the inner polygon, and there is no crossing
+///   point, so `has_chord == false` (a DEM falls back on the centroid-to-centroid direction);
+/// - collinear overlapping edges, identical polygons: the crossing points are the overlap
+///   vertices that lie on both boundaries; when there are more than two, the chord joins the
+///   two that are farthest apart (first such pair in counter-clockwise order on ties).
+
+#include "rubble/geometry/convex_polygon.h"
+
+#include <vector>
+
+namespace rubble
+{
+
+struct Overlap
+{
+  double area = 0.0;               ///< length^2; 0 when the polygons only touch or are apart
+  Vec2 centroid{0.0, 0.0};         ///< centroid of the overlap (see file comment when area == 0)
+  std::vector<Vec2> polygon;       ///< counter-clockwise overlap vertices; empty if area == 0
+  bool has_chord = false;          ///< true when two distinct crossing points exist
+  Vec2 chord_a{0.0, 0.0};          ///< first boundary crossing point
+  Vec2 chord_b{0.0, 0.0};          ///< second boundary crossing point
+
+  bool overlapping() const noexcept { return area > 0.0; }
+  /// Length of the contact chord (0 without chord).
+  double chord_length() const noexcept { return has_chord ? (chord_b - chord_a).norm() : 0.0; }
+
+  /// Scratch space reused between calls, so that hot loops do not allocate.
+  std::vector<Vec2> scratch;
+};
+
+/// The overlap of `p` and `q`, written into `out` (its buffers are reused).
+void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out);
+
+/// Convenience form that allocates.
+inline Overlap intersect(const ConvexPolygon& p, const ConvexPolygon& q)
+{
+  Overlap o;
+  intersect(p, q, o);
+  return o;
+}
+
+} // namespace rubble

@@ -1,0 +1,53 @@
+#pragma once
+/// @file
+/// A run of one scene: builds only what the scene declares, runs its stages, and reports.
+///
+/// Lifecycle:
+///  1. Simulation(scene, registry): nothing is built yet;
+///  2. check(): every backend the scene needs is available (throws rubble::Error otherwise);
+///  3. run(progress): builds the particles, then (if the scene has stages) the DEM engine,
+///     (if breakage is declared) the crack solver, and runs the stages;
+///  4. the RunReport holds everything the writers in adapters/ need.
+
+#include "rubble/backend_registry.h"
+#include "rubble/particle_set.h"
+#include "rubble/scene_def.h"
+
+#include <functional>
+#include <string>
+
+namespace rubble
+{
+
+/// Progress of a run: stage name and fraction done in [0, 1].
+using ProgressFn = std::function<void(const std::string& stage, double fraction)>;
+
+struct RunReport
+{
+  ParticleSet particles;
+  double solid_area = 0.0;      ///< m^2, sum of particle areas
+  double wall_seconds = 0.0;    ///< s, for the whole run
+  bool dem_built = false;       ///< a DEM engine was built (the scene has stages)
+  bool crack_solver_built = false;
+};
+
+class Simulation
+{
+public:
+  Simulation(SceneDef scene, const BackendRegistry& registry);
+
+  /// Throws rubble::Error if a backend the scene needs is not available.
+  void check() const;
+  RunReport run(const ProgressFn& progress = {});
+
+  const SceneDef& scene() const noexcept { return scene_; }
+
+private:
+  bool needs_dem() const { return !scene_.stages.empty(); }
+  bool needs_crack_solver() const { return scene_.effects.breakage.has_value(); }
+
+  SceneDef scene_;
+  const BackendRegistry& registry_;
+};
+
+} // namespace rubble

@@ -1,0 +1,66 @@
+#include "rubble/simulation.h"
+
+#include "rubble/error.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace rubble
+{
+
+Simulation::Simulation(SceneDef scene, const BackendRegistry& registry)
+    : scene_(std::move(scene)), registry_(registry)
+{
+}
+
+void Simulation::check() const
+{
+  if (needs_dem())
+  {
+    const auto engines = registry_.dem_engines();
+    if (std::find(engines.begin(), engines.end(), scene_.dem.engine) == engines.end())
+      registry_.make_dem_engine(scene_); // throws the registry's message
+  }
+  if (needs_crack_solver())
+  {
+    const auto solvers = registry_.crack_solvers();
+    if (std::find(solvers.begin(), solvers.end(), scene_.crack.solver) == solvers.end())
+      registry_.make_crack_solver(scene_); // throws the registry's message
+  }
+}
+
+RunReport Simulation::run(const ProgressFn& progress)
+{
+  check();
+  const auto start = std::chrono::steady_clock::now();
+  RunReport report;
+  if (progress)
+    progress("generating particles", 0.0);
+  report.particles = build_particle_set(scene_);
+  for (const ConvexPolygon& p : report.particles.shapes)
+    report.solid_area += p.area();
+  if (progress)
+    progress("generating particles", 1.0);
+
+  // Only what the scene declares is built.
+  std::unique_ptr<DemEngine> dem;
+  std::unique_ptr<CrackSolver> crack;
+  if (needs_dem())
+  {
+    dem = registry_.make_dem_engine(scene_);
+    report.dem_built = true;
+  }
+  if (needs_crack_solver())
+  {
+    crack = registry_.make_crack_solver(scene_);
+    report.crack_solver_built = true;
+  }
+  require(!dem, "loading stages are not implemented in this version of rubble",
+          "remove the [[stage]] tables to only generate the assembly", "stage");
+
+  report.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+} // namespace rubble

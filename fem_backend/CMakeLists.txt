@@ -1,0 +1,12 @@
+# rubble_fem: the crack solvers behind rubble::CrackSolver, on deal.II 9.4.
+#   xfem/      Heaviside-enriched FE_Q XFEM with Hoek-Brown failure (issue: XFEM solver)
+#   fem_line/  the FEM breakage-path predictor the paper compares against
+add_library(rubble_fem
+  src/register.cc
+)
+target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# deal_ii_setup_target uses the plain target_link_libraries signature, so we do too.
+target_link_libraries(rubble_fem rubble_core)
+target_compile_options(rubble_fem PRIVATE -Wall -Wextra)
+deal_ii_setup_target(rubble_fem)
+add_library(rubble::fem ALIAS rubble_fem)

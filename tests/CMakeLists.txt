@@ -1,0 +1,19 @@
+# rubble's test suite: GoogleTest executables run by ctest. Each test pins physics or a
+# contract: closed-form values, conservation, invariance, determinism, error messages.
+include(GoogleTest)
+
+# rubble_test(NAME SOURCES... [LIBS ...]): one GoogleTest executable, its tests discovered.
+function(rubble_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main rubble_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "RUBBLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+if(NOT RUBBLE_TMP_SKIP_GEOMETRY)
+  add_subdirectory(geometry)
+endif()
+add_subdirectory(scene)
+add_subdirectory(cli)

@@ -1,0 +1,152 @@
+// The command line as a user runs it: exit status, messages on stderr, and the rule that a
+// failed run writes nothing under --out.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+
+namespace
+{
+struct Result
+{
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result rubble(const std::string& args)
+{
+  const std::string cmd = std::string(RUBBLE_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p)
+    return r;
+  std::array<char, 512> buf{};
+  while (std::fgets(buf.data(), buf.size(), p))
+    r.output += buf.data();
+  const int s = ::pclose(p);
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  return r;
+}
+
+/// A fresh temporary folder for one test.
+fs::path temp_dir(const std::string& name)
+{
+  const fs::path d = fs::temp_directory_path() / ("rubble_cli_" + name + "_" +
+                                                  std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string read(const fs::path& p)
+{
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const std::string kQuickstart = std::string(RUBBLE_EXAMPLES) + "/quickstart.toml";
+} // namespace
+
+TEST(Cli, CheckAcceptsTheQuickstart)
+{
+  const Result r = rubble("check " + kQuickstart);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ok"), std::string::npos);
+}
+
+TEST(Cli, CheckReportsAMisspelledKeyWithFileLineColumnAndStatus2)
+{
+  const fs::path d = temp_dir("misspelled");
+  write(d / "bad.toml", "seed = 1\n\n[particles]\n  cuont = 10\n");
+  const Result r = rubble("check " + (d / "bad.toml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find((d / "bad.toml").string() + ":4:3: error: unknown key "
+                                                     "'particles.cuont'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("did you mean 'count'"), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
+TEST(Cli, FailedRunWritesNothingUnderOut)
+{
+  const fs::path d = temp_dir("nothing_written");
+  write(d / "bad.toml", "[dem]\ntime_step_safety = 3\n");
+  const Result r = rubble("run " + (d / "bad.toml").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  // Nor a staging folder beside it.
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_EQ(e.path().filename(), "bad.toml") << e.path();
+
+  // A scene that is valid but fails while running (no room to place the particles).
+  const Result crowded = rubble("run " + kQuickstart + " --out " + (d / "out").string() +
+                                " --set particles.region_diameter_m=0.3");
+  EXPECT_EQ(crowded.status, 2) << crowded.output;
+  EXPECT_NE(crowded.output.find("could not place"), std::string::npos) << crowded.output;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, RunWritesSummaryAndPolygons)
+{
+  const fs::path d = temp_dir("run");
+  const Result r = rubble("run " + kQuickstart + " --out " + (d / "out").string() +
+                          " --set particles.count=40 --set output.plots=false");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string summary = read(d / "out" / "summary.json");
+  EXPECT_NE(summary.find("\"count\": 40"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"dem_engine\": null"), std::string::npos) << summary;
+  // particles.csv: a header and one row per vertex, 5 to 8 vertices per particle.
+  std::ifstream csv(d / "out" / "particles.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line))
+    ++rows;
+  EXPECT_GE(rows, 40 * 5);
+  EXPECT_LE(rows, 40 * 8);
+  EXPECT_TRUE(fs::exists(d / "out" / "particles.vtk"));
+  EXPECT_FALSE(fs::exists(d / "out" / "assembly.png"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, SameSeedSameParticles)
+{
+  const fs::path d = temp_dir("determinism");
+  const std::string common = " --set particles.count=60 --set output.plots=false";
+  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "a").string() + common).status, 0);
+  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "b").string() + common).status, 0);
+  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "c").string() + common +
+                   " --set seed=99")
+                .status,
+            0);
+  EXPECT_EQ(read(d / "a" / "particles.csv"), read(d / "b" / "particles.csv"));
+  EXPECT_NE(read(d / "a" / "particles.csv"), read(d / "c" / "particles.csv"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, HelpAndBadCommands)
+{
+  const Result help = rubble("help scene");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.output.find("[dem]"), std::string::npos);
+  EXPECT_EQ(rubble("frobnicate").status, 2);
+  EXPECT_EQ(rubble("run " + kQuickstart).status, 2);  // no --out
+  const Result missing = rubble("check /nonexistent/scene.toml");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("cannot open"), std::string::npos);
+  const Result version = rubble("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.output.find("deal.II 9.4"), std::string::npos) << version.output;
+}

@@ -1,0 +1,1 @@
+rubble_test(test_scene_reader SOURCES test_scene_reader.cc LIBS rubble_adapters)

@@ -1,0 +1,291 @@
+// Scene files: units, defaults, overrides, and every class of error with its location.
+#include "rubble/error.h"
+#include "rubble/io/scene_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using rubble::Error;
+using rubble::SceneDef;
+using rubble::io::read_scene_string;
+
+namespace
+{
+/// Reads `text` as "s.toml" and returns the error it must raise.
+Error error_of(const std::string& text, const std::vector<std::string>& overrides = {})
+{
+  try
+  {
+    read_scene_string(text, "s.toml", overrides);
+  }
+  catch (const Error& e)
+  {
+    return e;
+  }
+  ADD_FAILURE() << "no error for scene:\n" << text;
+  return Error("none");
+}
+
+const std::string kStaged = R"([boundary]
+type = "rubber_ring"
+[[stage]]
+type = "relax"
+[[stage]]
+type = "hydrostatic"
+pressure_mpa = 2
+)";
+} // namespace
+
+TEST(SceneReader, EmptySceneGivesTheStructDefaults)
+{
+  const SceneDef s = read_scene_string("", "s.toml");
+  const SceneDef d;
+  EXPECT_EQ(s.seed, d.seed);
+  ASSERT_EQ(s.materials.size(), 1u);
+  EXPECT_EQ(s.materials[0].ucs, d.materials[0].ucs);
+  EXPECT_EQ(s.dem.engine, d.dem.engine);
+  EXPECT_EQ(s.dem.time_step_safety, d.dem.time_step_safety);
+  EXPECT_EQ(s.particles.count, d.particles.count);
+  EXPECT_TRUE(s.stages.empty());
+  // Nothing is declared, so no effect is built.
+  EXPECT_FALSE(s.effects.gravity || s.effects.friction || s.effects.local_damping ||
+               s.effects.viscous_damping || s.effects.breakage);
+}
+
+TEST(SceneReader, UnitsInKeyNamesAreConvertedToSI)
+{
+  const SceneDef s = read_scene_string(R"(
+[[material]]
+name = "granite"
+ucs_mpa = 170.3
+youngs_modulus_gpa = 51
+density_kg_m3 = 2650
+[particles]
+material = "granite"
+region_diameter_m = 2.5
+[[particles.grading]]
+diameter_mm = 10
+passing_percent = 0
+[[particles.grading]]
+diameter_mm = 20
+passing_percent = 100
+[dem]
+thickness_m = 0.5
+[boundary]
+type = "servo_walls"
+[[stage]]
+type = "biaxial_shear"
+confining_pressure_mpa = 2
+max_axial_strain_percent = 18
+)",
+                                       "s.toml");
+  ASSERT_EQ(s.materials.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.materials[0].ucs, 170.3e6);
+  EXPECT_DOUBLE_EQ(s.materials[0].youngs_modulus, 51e9);
+  EXPECT_DOUBLE_EQ(s.materials[0].density, 2650.0);
+  EXPECT_DOUBLE_EQ(s.particles.placement.region_diameter, 2.5);
+  ASSERT_EQ(s.particles.grading.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.particles.grading[0].diameter, 0.010);
+  EXPECT_DOUBLE_EQ(s.particles.grading[1].passing, 1.0);
+  EXPECT_DOUBLE_EQ(s.dem.thickness, 0.5);
+  ASSERT_EQ(s.stages.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.stages[0].confining_pressure, 2e6);
+  EXPECT_DOUBLE_EQ(s.stages[0].max_axial_strain, 0.18);
+  EXPECT_EQ(s.stages[0].name, "biaxial_shear 1");
+}
+
+TEST(SceneReader, DeclaredEffectsAreBuiltAndOnlyThose)
+{
+  const SceneDef s = read_scene_string(R"(
+[effects.gravity]
+[effects.friction]
+coefficient = 0.3
+[effects.breakage]
+enabled = false
+)",
+                                       "s.toml");
+  ASSERT_TRUE(s.effects.gravity.has_value());
+  EXPECT_DOUBLE_EQ(s.effects.gravity->acceleration.y(), rubble::GravityDef{}.acceleration.y());
+  ASSERT_TRUE(s.effects.friction.has_value());
+  EXPECT_DOUBLE_EQ(s.effects.friction->coefficient, 0.3);
+  EXPECT_FALSE(s.effects.breakage.has_value());
+  EXPECT_FALSE(s.effects.local_damping.has_value());
+}
+
+TEST(SceneReader, ExplicitPolygonsAreValidatedAndReoriented)
+{
+  const SceneDef s = read_scene_string(R"(
+[particles]
+source = "explicit"
+[[particles.polygon]]
+vertices_m = [[0, 0], [0, 1], [1, 1], [1, 0]]
+)",
+                                       "s.toml");
+  ASSERT_EQ(s.particles.explicit_particles.size(), 1u);
+  EXPECT_EQ(s.particles.explicit_particles[0].vertices.size(), 4u);
+}
+
+TEST(SceneErrors, MisspelledKeyNamesFileLineColumnAndSuggestsTheKey)
+{
+  const Error e = error_of("seed = 3\n[dem]\ntime_step_safty = 0.3\n");
+  EXPECT_EQ(e.where(), "s.toml:3:1");
+  EXPECT_NE(e.problem().find("unknown key 'dem.time_step_safty'"), std::string::npos);
+  EXPECT_NE(e.hint().find("did you mean 'time_step_safety'"), std::string::npos);
+}
+
+TEST(SceneErrors, UnknownTopLevelTable)
+{
+  const Error e = error_of("[partcles]\ncount = 3\n");
+  EXPECT_EQ(e.where(), "s.toml:1:2");
+  EXPECT_NE(e.hint().find("did you mean 'particles'"), std::string::npos);
+}
+
+TEST(SceneErrors, WrongTypeNamesTheValuePosition)
+{
+  const Error e = error_of("[particles]\ncount = \"many\"\n");
+  EXPECT_EQ(e.where(), "s.toml:2:9");
+  EXPECT_NE(e.problem().find("'particles.count' must be an integer, got a string"),
+            std::string::npos);
+}
+
+TEST(SceneErrors, OutOfRangeValueGivesTheRange)
+{
+  const Error e = error_of("[dem]\ntime_step_safety = 1.5\n");
+  EXPECT_EQ(e.where(), "s.toml:2:20");
+  EXPECT_NE(e.problem().find("outside the allowed range (0, 1]"), std::string::npos);
+  const Error neg = error_of("[[material]]\nucs_mpa = -5\n");
+  EXPECT_NE(neg.problem().find("'material[0].ucs_mpa'"), std::string::npos);
+}
+
+TEST(SceneErrors, InvalidChoiceSuggestsTheNearestName)
+{
+  const Error e = error_of("[dem]\nengine = \"polygn\"\n");
+  EXPECT_EQ(e.where(), "s.toml:2:10");
+  EXPECT_NE(e.hint().find("did you mean \"polygon\""), std::string::npos);
+}
+
+TEST(SceneErrors, InvalidPolygonSaysWhatIsWrong)
+{
+  const Error e = error_of(R"([particles]
+source = "explicit"
+[[particles.polygon]]
+vertices_m = [[0, 0], [1, 1], [2, 2]]
+)");
+  EXPECT_EQ(e.where(), "s.toml:4:14");
+  EXPECT_NE(e.problem().find("particles.polygon[0].vertices_m"), std::string::npos);
+  EXPECT_NE(e.problem().find("one line"), std::string::npos);
+  const Error concave = error_of(R"([particles]
+source = "explicit"
+[[particles.polygon]]
+vertices_m = [[0, 0], [2, 0], [1, 0.2], [2, 2], [0, 2]]
+)");
+  EXPECT_NE(concave.problem().find("not convex"), std::string::npos);
+}
+
+TEST(SceneErrors, KeyThatDoesNotApplyToTheStageType)
+{
+  const Error e = error_of("[boundary]\ntype = \"rubber_ring\"\n[[stage]]\ntype = \"relax\"\n"
+                           "pressure_mpa = 2\n");
+  EXPECT_EQ(e.where(), "s.toml:5:16");
+  EXPECT_NE(e.problem().find("does not apply to 'relax'"), std::string::npos);
+  EXPECT_NE(e.problem().find("hydrostatic"), std::string::npos);
+}
+
+TEST(SceneErrors, MissingRequiredKey)
+{
+  const Error e = error_of("[boundary]\ntype = \"rubber_ring\"\n[[stage]]\nname = \"a\"\n");
+  EXPECT_NE(e.problem().find("needs the key 'type'"), std::string::npos);
+  EXPECT_EQ(e.where().rfind("s.toml:3:", 0), 0u) << e.where();
+}
+
+TEST(SceneErrors, TomlSyntaxErrorHasAPosition)
+{
+  const Error e = error_of("seed = 1\n[dem\nengine = \"polygon\"\n");
+  EXPECT_EQ(e.where().rfind("s.toml:2:", 0), 0u) << e.where();
+  EXPECT_NE(e.problem().find("TOML syntax"), std::string::npos);
+}
+
+TEST(SceneErrors, BadGradingCurve)
+{
+  const Error e = error_of(R"([particles]
+[[particles.grading]]
+diameter_mm = 40
+passing_percent = 0
+[[particles.grading]]
+diameter_mm = 30
+passing_percent = 100
+)");
+  EXPECT_NE(e.problem().find("not coarser"), std::string::npos);
+  EXPECT_EQ(e.where(), "s.toml:3:15");
+}
+
+TEST(SceneErrors, UndefinedMaterialAndDuplicateNames)
+{
+  const Error e = error_of("[particles]\nmaterial = \"basalt\"\n");
+  EXPECT_EQ(e.where(), "s.toml:2:12");
+  EXPECT_NE(e.problem().find("'basalt'"), std::string::npos);
+  const Error d = error_of("[[material]]\nname = \"a\"\n[[material]]\nname = \"a\"\n");
+  EXPECT_NE(d.problem().find("two materials"), std::string::npos);
+}
+
+TEST(SceneErrors, StagesNeedABoundary)
+{
+  const Error e = error_of("[[stage]]\ntype = \"relax\"\n");
+  EXPECT_NE(e.problem().find("no boundary"), std::string::npos);
+}
+
+TEST(SceneErrors, GeneratorKeysDoNotApplyToExplicitParticles)
+{
+  const Error e = error_of(R"([particles]
+source = "explicit"
+count = 4
+[[particles.polygon]]
+vertices_m = [[0, 0], [1, 0], [0, 1]]
+)");
+  EXPECT_NE(e.problem().find("does not apply to 'explicit'"), std::string::npos);
+}
+
+TEST(SceneOverrides, SetReplacesAndCreatesKeys)
+{
+  const SceneDef s = read_scene_string(kStaged, "s.toml",
+                                       {"dem.engine=box2d", "particles.count=12",
+                                        "stage[1].pressure_mpa=4", "effects.gravity.enabled=true",
+                                        "title=\"a b\""});
+  EXPECT_EQ(s.dem.engine, "box2d");
+  EXPECT_EQ(s.particles.count, 12);
+  EXPECT_DOUBLE_EQ(s.stages[1].pressure, 4e6);
+  EXPECT_TRUE(s.effects.gravity.has_value());
+  EXPECT_EQ(s.title, "a b");
+}
+
+TEST(SceneOverrides, ErrorsNameTheOverride)
+{
+  const Error bad_value = error_of(kStaged, {"particles.count=abc"});
+  EXPECT_EQ(bad_value.where(), "--set particles.count=abc");
+  const Error unknown = error_of(kStaged, {"dem.engin=box2d"});
+  EXPECT_EQ(unknown.where(), "--set dem.engin=box2d");
+  EXPECT_NE(unknown.hint().find("did you mean 'engine'"), std::string::npos);
+  const Error missing = error_of(kStaged, {"stage[5].pressure_mpa=1"});
+  EXPECT_NE(missing.problem().find("has 2 [[stage]] entries"), std::string::npos);
+  const Error no_eq = error_of(kStaged, {"seed"});
+  EXPECT_NE(no_eq.problem().find("no '='"), std::string::npos);
+}
+
+TEST(SceneReference, ListsEveryKeyWithItsStructDefault)
+{
+  const std::string ref = rubble::io::scene_reference();
+  for (const char* key : {"seed", "ucs_mpa", "density_kg_m3", "count", "diameter_mm",
+                          "vertices_m", "time_step_safety", "normal_stiffness_n_m",
+                          "interval_percent", "confining_pressure_mpa", "acceleration_m_s2",
+                          "[effects.breakage]", "[stage[]]", "[particles.grading[]]"})
+    EXPECT_NE(ref.find(key), std::string::npos) << key;
+  // The default printed for dem.time_step_safety is the struct's, in the key's unit.
+  const std::size_t at = ref.find("time_step_safety");
+  ASSERT_NE(at, std::string::npos);
+  const std::string line = ref.substr(at, ref.find('\n', at) - at);
+  std::ostringstream expected;
+  expected << "default " << rubble::DemDef{}.time_step_safety;
+  EXPECT_NE(line.find(expected.str()), std::string::npos) << line;
+  EXPECT_NE(ref.find("(only for: hydrostatic)"), std::string::npos);
+}
