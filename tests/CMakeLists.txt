@@ -15,5 +15,16 @@ endfunction()
 if(NOT RUBBLE_TMP_SKIP_GEOMETRY)
   add_subdirectory(geometry)
 endif()
+# Test doubles of both interfaces, for the coupler's tests and the contract tests.
+add_library(rubble_test_doubles doubles/fake_dem_engine.cc doubles/scripted_crack_solver.cc)
+target_include_directories(rubble_test_doubles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rubble_test_doubles PUBLIC rubble_core PRIVATE rubble_warnings)
+
+rubble_test(test_interfaces SOURCES interfaces/test_interfaces.cc
+            LIBS rubble_test_doubles rubble_coupling)
 add_subdirectory(scene)
 add_subdirectory(cli)
+
+if(RUBBLE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

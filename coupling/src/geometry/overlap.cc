@@ -3,6 +3,7 @@
 #include "rubble/geometry/tolerances.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rubble
 {
@@ -10,35 +11,31 @@ using namespace geometry;
 
 namespace
 {
-/// Signed distance of `x` from the directed line a->b, positive on the left (inside of a
-/// counter-clockwise edge).
-inline double side(const Vec2& a, const Vec2& b, const Vec2& x)
+/// Removes consecutive points closer than `tol` (also last against first), keeping the edge
+/// tag of the point that stays.
+void remove_repeats(std::vector<Vec2>& v, std::vector<unsigned char>& flag, double tol)
 {
-  const Vec2 e = b - a;
-  return cross(e, x - a) / e.norm();
-}
-
-/// Smallest signed distance of `x` from the edge lines of `poly` (shifted by -origin):
-/// about 0 on the boundary, positive inside.
-double boundary_distance(const std::vector<Vec2>& poly, const Vec2& origin, const Vec2& x)
-{
-  double d = std::numeric_limits<double>::infinity();
-  const std::size_t n = poly.size();
-  for (std::size_t i = 0; i < n; ++i)
-    d = std::min(d, side(poly[i] - origin, poly[(i + 1) % n] - origin, x));
-  return d;
-}
-
-/// Removes consecutive points closer than `tol` (also last against first).
-void remove_repeats(std::vector<Vec2>& v, double tol)
-{
+  const double tol2 = tol * tol;
   std::size_t k = 0;
   for (std::size_t i = 0; i < v.size(); ++i)
-    if (k == 0 || (v[i] - v[k - 1]).norm() > tol)
-      v[k++] = v[i];
+  {
+    if (k > 0 && (v[i] - v[k - 1]).squaredNorm() <= tol2)
+    {
+      // v[k-1]'s outgoing edge collapsed: the edge leaving the merged point is v[i]'s.
+      flag[k - 1] = flag[i];
+      continue;
+    }
+    v[k] = v[i];
+    flag[k] = flag[i];
+    ++k;
+  }
   v.resize(k);
-  while (v.size() > 1 && (v.back() - v.front()).norm() <= tol)
+  flag.resize(k);
+  while (v.size() > 1 && (v.back() - v.front()).squaredNorm() <= tol2)
+  {
     v.pop_back();
+    flag.pop_back();
+  }
 }
 } // namespace
 
@@ -53,50 +50,62 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   const Box2& bq = q.bounding_box();
   const double scale = std::max(bp.diagonal(), bq.diagonal());
   const double tol = kOnLineTolerance * scale;
-  {
-    Box2 grown = bp;
-    grown.lower.array() -= tol;
-    grown.upper.array() += tol;
-    if (!grown.overlaps(bq))
-      return;
-  }
+  if (bp.lower.x() > bq.upper.x() + tol || bq.lower.x() > bp.upper.x() + tol ||
+      bp.lower.y() > bq.upper.y() + tol || bq.lower.y() > bp.upper.y() + tol)
+    return;
 
   // Work relative to a local origin, so that results do not depend on where the pair is.
   const Vec2 origin = 0.5 * (bp.lower + bp.upper);
   std::vector<Vec2>& subject = out.polygon;
   std::vector<Vec2>& next = out.scratch;
+  std::vector<unsigned char>& flag = out.edge_on_p;  // edge i -> i+1 lies on p's boundary
+  std::vector<unsigned char>& next_flag = out.scratch_flags;
   subject.clear();
+  flag.clear();
   for (const Vec2& v : p.vertices())
+  {
     subject.push_back(v - origin);
+    flag.push_back(1);
+  }
 
   // Sutherland-Hodgman: clip p by each edge line of q. Points within `tol` of a clip line
   // count as inside, so touching boundaries give a degenerate (zero-area) result, not a gap.
   const std::size_t m = q.n_vertices();
   for (std::size_t j = 0; j < m && !subject.empty(); ++j)
   {
-    const Vec2 a = q.vertex(j) - origin, b = q.vertex(j + 1) - origin;
+    const Vec2 a = q.vertex(j) - origin;
+    const Vec2 edge = q.vertex(j + 1) - q.vertex(j);
+    const double band = tol * edge.norm();  // tolerance on the unnormalised cross product
     next.clear();
+    next_flag.clear();
     const std::size_t n = subject.size();
+    double ds = cross(edge, subject[0] - a);
     for (std::size_t i = 0; i < n; ++i)
     {
       const Vec2& s = subject[i];
-      const Vec2& e = subject[(i + 1) % n];
-      const double ds = side(a, b, s), de = side(a, b, e);
-      const bool s_in = ds >= -tol, e_in = de >= -tol;
+      const Vec2& e = subject[i + 1 == n ? 0 : i + 1];
+      const double de = cross(edge, e - a);
+      const bool s_in = ds >= -band, e_in = de >= -band;
       if (s_in)
+      {
         next.push_back(s);
+        next_flag.push_back(flag[i]);
+      }
       if (s_in != e_in)
       {
         // Crossing strictly between the two classifications: ds - de is bounded away from 0.
         const double t = ds / (ds - de);
         next.push_back(s + t * (e - s));
+        // Leaving: the edge from here runs along q's clip line. Entering: the rest of s->e.
+        next_flag.push_back(s_in ? 0 : flag[i]);
       }
+      ds = de;
     }
-    remove_repeats(next, tol);
+    remove_repeats(next, next_flag, tol);
     subject.swap(next);
+    flag.swap(next_flag);
   }
 
-  // Touching points (for the would-be contact point) or a real overlap.
   if (subject.empty())
     return;
   double twice_area = 0.0;
@@ -105,7 +114,7 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   for (std::size_t i = 0; i < k; ++i)
   {
     const Vec2& u = subject[i];
-    const Vec2& w = subject[(i + 1) % k];
+    const Vec2& w = subject[i + 1 == k ? 0 : i + 1];
     const double c = cross(u, w);
     twice_area += c;
     moment += c * (u + w);
@@ -113,6 +122,7 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   const double area = 0.5 * twice_area;
   if (k < 3 || !(area > kOnLineTolerance * scale * scale))
   {
+    // Touching only: the mean of the touching points is the would-be contact point.
     Vec2 mean{0.0, 0.0};
     for (const Vec2& u : subject)
       mean += u;
@@ -123,25 +133,25 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   out.area = area;
   out.centroid = origin + moment / (3.0 * twice_area);
 
-  // Crossing points: overlap vertices on both boundaries. Chord: the farthest pair of them.
-  std::vector<Vec2>& crossings = out.scratch;
-  crossings.clear();
-  for (const Vec2& u : subject)
-    if (std::abs(boundary_distance(p.vertices(), origin, u)) <= 4.0 * tol &&
-        std::abs(boundary_distance(q.vertices(), origin, u)) <= 4.0 * tol)
-      crossings.push_back(u);
+  // Crossing points: where the boundary tag changes. Chord: the farthest pair of them.
   double best = 0.0;
-  for (std::size_t i = 0; i < crossings.size(); ++i)
-    for (std::size_t j = i + 1; j < crossings.size(); ++j)
+  for (std::size_t i = 0; i < k; ++i)
+  {
+    if (flag[i] == flag[(i + k - 1) % k])
+      continue;
+    for (std::size_t j = i + 1; j < k; ++j)
     {
-      const double d = (crossings[j] - crossings[i]).squaredNorm();
+      if (flag[j] == flag[j - 1])
+        continue;
+      const double d = (subject[j] - subject[i]).squaredNorm();
       if (d > best)
       {
         best = d;
-        out.chord_a = origin + crossings[i];
-        out.chord_b = origin + crossings[j];
+        out.chord_a = origin + subject[i];
+        out.chord_b = origin + subject[j];
       }
     }
+  }
   out.has_chord = best > tol * tol;
 
   for (Vec2& u : subject)

@@ -10,11 +10,16 @@
 /// - apart, or touching without overlap (vertex on vertex, vertex on edge, edge on edge):
 ///   `area == 0`, `polygon` empty; `centroid` is the mean of the touching points when there are
 ///   any (the would-be contact point), otherwise the midpoint of the two centroids;
-/// - one polygon inside the other: the overlap is the inner polygon, and there is no crossing
-///   point, so `has_chord == false` (a DEM falls back on the centroid-to-centroid direction);
-/// - collinear overlapping edges, identical polygons: the crossing points are the overlap
-///   vertices that lie on both boundaries; when there are more than two, the chord joins the
-///   two that are farthest apart (first such pair in counter-clockwise order on ties).
+/// - one polygon inside the other, or identical polygons: the overlap is the inner polygon,
+///   and no boundary crosses the other, so `has_chord == false` (a DEM then falls back on the
+///   centroid-to-centroid direction);
+/// - collinear overlapping edges: a shared stretch of boundary counts as the second polygon's,
+///   so the crossing points are where the overlap's boundary changes from one polygon to the
+///   other; when there are more than two (deep overlaps), the chord joins the two that are
+///   farthest apart (the first such pair in counter-clockwise order on ties).
+///
+/// Crossing points are found topologically, without tolerances: each overlap edge is tagged
+/// with the polygon whose boundary it lies on, and a crossing is where the tag changes.
 
 #include "rubble/geometry/convex_polygon.h"
 
@@ -38,6 +43,7 @@ struct Overlap
 
   /// Scratch space reused between calls, so that hot loops do not allocate.
   std::vector<Vec2> scratch;
+  std::vector<unsigned char> edge_on_p, scratch_flags;
 };
 
 /// The overlap of `p` and `q`, written into `out` (its buffers are reused).

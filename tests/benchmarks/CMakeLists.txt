@@ -1,0 +1,5 @@
+# Benchmarks: separate programs, not run by ctest. Their figures go into the README's
+# performance table next to the command that produced them.
+find_package(benchmark REQUIRED)
+add_executable(bench_geometry bench_geometry.cc)
+target_link_libraries(bench_geometry PRIVATE rubble_core benchmark::benchmark rubble_warnings)

@@ -1,0 +1,64 @@
+#include "doubles/scripted_crack_solver.h"
+
+#include "rubble/error.h"
+#include "rubble/geometry/split.h"
+
+namespace rubble::testing
+{
+
+CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
+{
+  require(input.shape && input.material && input.history, "analyse: null input",
+          "set shape, material and history", "ScriptedCrackSolver");
+  ++calls_;
+  CrackResult result;
+  result.history = *input.history;
+  if (input.loads.size() < 2)
+    return result;
+  Script script;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = scripts_.find(input.id);
+    if (it == scripts_.end())
+      return result;
+    script = it->second;
+  }
+  result.n_solves = 1;
+  result.history.path = {script.a, script.b};
+  if (!script.breaks)
+  {
+    result.outcome = CrackOutcome::stopped;
+    return result;
+  }
+  SplitResult s = split(*input.shape, script.a, script.b);
+  if (s.status != SplitStatus::split)
+  {
+    result.outcome = CrackOutcome::stopped;
+    return result;
+  }
+  result.outcome = CrackOutcome::broken;
+  result.piece_a = std::move(s.left);
+  result.piece_b = std::move(s.right);
+  return result;
+}
+
+void ScriptedCrackSolver::forget(ParticleId id)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  scripts_.erase(id);
+  ++forgotten_;
+}
+
+void ScriptedCrackSolver::break_along(ParticleId id, const Vec2& a, const Vec2& b)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  scripts_[id] = {true, a, b};
+}
+
+void ScriptedCrackSolver::crack_to(ParticleId id, const Vec2& a, const Vec2& b)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  scripts_[id] = {false, a, b};
+}
+
+} // namespace rubble::testing
