@@ -58,7 +58,8 @@ Options parse(int argc, char** argv)
   for (std::size_t i = 1; i < args.size(); ++i)
   {
     const std::string& a = args[i];
-    auto value = [&](const std::string& flag) {
+    auto value = [&](const std::string& flag)
+    {
       if (i + 1 >= args.size())
         throw Error(flag + " needs a value", "write " + flag + " VALUE", "rubble " + o.command);
       return args[++i];
@@ -98,21 +99,20 @@ int check(const Options& o)
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   const rubble::BackendRegistry registry = builtin_backends();
   rubble::Simulation(scene, registry).check();
-  std::printf("%s: ok (%zu material(s), %s, %zu stage(s))\n", o.scene.c_str(),
-              scene.materials.size(),
-              scene.particles.source == rubble::ParticleSource::generator
-                  ? (std::to_string(scene.particles.count) + " generated particles").c_str()
-                  : (std::to_string(scene.particles.explicit_particles.size()) +
-                     " explicit particles")
-                        .c_str(),
-              scene.stages.size());
+  std::printf(
+      "%s: ok (%zu material(s), %s, %zu stage(s))\n", o.scene.c_str(), scene.materials.size(),
+      scene.particles.source == rubble::ParticleSource::generator
+          ? (std::to_string(scene.particles.count) + " generated particles").c_str()
+          : (std::to_string(scene.particles.explicit_particles.size()) + " explicit particles")
+                .c_str(),
+      scene.stages.size());
   return 0;
 }
 
 int run(const Options& o)
 {
-  rubble::require(!o.scene.empty(), "no scene file given",
-                  "write rubble run SCENE.toml --out DIR", "rubble run");
+  rubble::require(!o.scene.empty(), "no scene file given", "write rubble run SCENE.toml --out DIR",
+                  "rubble run");
   rubble::require(!o.out.empty(), "no output folder given", "add --out DIR", "rubble run");
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   const rubble::BackendRegistry registry = builtin_backends();

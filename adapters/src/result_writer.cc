@@ -2,12 +2,11 @@
 
 #include "rubble/error.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
 namespace rubble::io
@@ -56,8 +55,8 @@ void write_particles_csv(const ParticleSet& set, const std::string& path)
   {
     const auto& v = set.shapes[i].vertices();
     for (std::size_t k = 0; k < v.size(); ++k)
-      f << i << ',' << set.material[i] << ',' << set.type[i] << ',' << k << ',' << v[k].x()
-        << ',' << v[k].y() << '\n';
+      f << i << ',' << set.material[i] << ',' << set.type[i] << ',' << k << ',' << v[k].x() << ','
+        << v[k].y() << '\n';
   }
 }
 
@@ -174,9 +173,9 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
   }
 
   j["effects_declared"] = declared_effects(scene.effects);
-  j["built"] = {{"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
-                {"crack_solver",
-                 report.crack_solver_built ? nlohmann::json(scene.crack.solver) : nullptr}};
+  j["built"] = {
+      {"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
+      {"crack_solver", report.crack_solver_built ? nlohmann::json(scene.crack.solver) : nullptr}};
   j["wall_time_s"] = report.wall_seconds;
 
   std::vector<std::string> files{"summary.json"};

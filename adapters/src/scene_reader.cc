@@ -2,8 +2,6 @@
 
 #include "rubble/error.h"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -12,6 +10,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <toml++/toml.h>
 
 namespace rubble::io
 {
@@ -49,14 +48,38 @@ struct Range
   }
   std::string text() const;
 };
-Range any() { return {}; }
-Range positive() { return {0.0, kInf, true, false}; }
-Range non_negative() { return {0.0, kInf, false, false}; }
-Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range half_open(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
-Range open_closed(double lo, double hi) { return {lo, hi, true, false}; } // (lo, hi]
-Range open(double lo, double hi) { return {lo, hi, true, true}; }
-Range at_least(double lo) { return {lo, kInf, false, false}; }
+Range any()
+{
+  return {};
+}
+Range positive()
+{
+  return {0.0, kInf, true, false};
+}
+Range non_negative()
+{
+  return {0.0, kInf, false, false};
+}
+Range closed(double lo, double hi)
+{
+  return {lo, hi, false, false};
+}
+Range half_open(double lo, double hi)
+{
+  return {lo, hi, false, true};
+} // [lo, hi)
+Range open_closed(double lo, double hi)
+{
+  return {lo, hi, true, false};
+} // (lo, hi]
+Range open(double lo, double hi)
+{
+  return {lo, hi, true, true};
+}
+Range at_least(double lo)
+{
+  return {lo, kInf, false, false};
+}
 
 std::string number_text(double x)
 {
@@ -131,8 +154,8 @@ std::string join(const std::vector<std::string>& v, const char* sep = ", ")
 struct Context
 {
   std::string file;
-  std::map<std::string, std::string> overrides;  ///< full key path -> "--set ..." text
-  std::map<std::string, std::string> locations;  ///< full key path -> where it was written
+  std::map<std::string, std::string> overrides; ///< full key path -> "--set ..." text
+  std::map<std::string, std::string> locations; ///< full key path -> where it was written
   bool describe = false;
   std::ostringstream reference;
 
@@ -188,12 +211,12 @@ public:
     current_kind_ = std::move(current);
   }
 
-  void real(const std::string& key, double& target, Unit unit, Range range,
-            const std::string& doc, bool required = false)
+  void real(const std::string& key, double& target, Unit unit, Range range, const std::string& doc,
+            bool required = false)
   {
-    const toml::node* n = lookup(key, [&] { return number_text(target / unit.to_si); },
-                                 std::string("number, ") + unit.name, range.text(), doc,
-                                 required);
+    const toml::node* n = lookup(
+        key, [&] { return number_text(target / unit.to_si); }, std::string("number, ") + unit.name,
+        range.text(), doc, required);
     if (!n)
       return;
     double v = 0.0;
@@ -213,8 +236,8 @@ public:
   template <class Int>
   void integer(const std::string& key, Int& target, Range range, const std::string& doc)
   {
-    const toml::node* n = lookup(key, [&] { return std::to_string(target); }, "integer",
-                                 range.text(), doc);
+    const toml::node* n = lookup(
+        key, [&] { return std::to_string(target); }, "integer", range.text(), doc);
     if (!n)
       return;
     const auto i = n->as_integer();
@@ -234,8 +257,8 @@ public:
 
   void boolean(const std::string& key, bool& target, const std::string& doc)
   {
-    const toml::node* n =
-        lookup(key, [&] { return std::string(target ? "true" : "false"); }, "boolean", "", doc);
+    const toml::node* n = lookup(
+        key, [&] { return std::string(target ? "true" : "false"); }, "boolean", "", doc);
     if (!n)
       return;
     const auto b = n->as_boolean();
@@ -247,7 +270,8 @@ public:
 
   void text(const std::string& key, std::string& target, const std::string& doc)
   {
-    const toml::node* n = lookup(key, [&] { return "\"" + target + "\""; }, "string", "", doc);
+    const toml::node* n = lookup(
+        key, [&] { return "\"" + target + "\""; }, "string", "", doc);
     if (!n)
       return;
     const auto s = n->as_string();
@@ -261,8 +285,9 @@ public:
   void name(const std::string& key, std::string& target, const std::vector<std::string>& options,
             const std::string& doc, bool required = false)
   {
-    const toml::node* n = lookup(key, [&] { return "\"" + target + "\""; }, "string",
-                                 "one of: " + join(options), doc, required);
+    const toml::node* n = lookup(
+        key, [&] { return "\"" + target + "\""; }, "string", "one of: " + join(options), doc,
+        required);
     if (!n)
       return;
     const auto s = n->as_string();
@@ -303,7 +328,8 @@ public:
   {
     const toml::node* n = lookup(
         key,
-        [&] {
+        [&]
+        {
           return "[" + number_text(target.x() / unit.to_si) + ", " +
                  number_text(target.y() / unit.to_si) + "]";
         },
@@ -314,12 +340,12 @@ public:
   }
 
   /// An array of [x, y] points, e.g. the vertices of a polygon.
-  void points(const std::string& key, std::vector<Vec2>& target, Unit unit,
-              const std::string& doc, bool required = false)
+  void points(const std::string& key, std::vector<Vec2>& target, Unit unit, const std::string& doc,
+              bool required = false)
   {
-    const toml::node* n =
-        lookup(key, [] { return std::string("(none)"); },
-               std::string("[[x, y], ...], ") + unit.name, "", doc, required);
+    const toml::node* n = lookup(
+        key, [] { return std::string("(none)"); }, std::string("[[x, y], ...], ") + unit.name, "",
+        doc, required);
     if (!n)
       return;
     const auto a = n->as_array();
@@ -457,8 +483,8 @@ private:
   {
     if (!only_for_.empty() &&
         std::find(only_for_.begin(), only_for_.end(), current_kind_) == only_for_.end())
-      fail(n, key, "does not apply to '" + current_kind_ + "' (it applies to: " +
-                       join(only_for_) + ")",
+      fail(n, key,
+           "does not apply to '" + current_kind_ + "' (it applies to: " + join(only_for_) + ")",
            "remove it, or change the selector of [" + path_ + "]");
   }
 
@@ -466,8 +492,8 @@ private:
   {
     const auto a = n.as_array();
     if (!a || a->size() != 2)
-      fail(n, key, "needs points written as [x, y]", "write each point as [x, y] in " +
-                                                          std::string(unit.name));
+      fail(n, key, "needs points written as [x, y]",
+           "write each point as [x, y] in " + std::string(unit.name));
     double xy[2];
     for (int i = 0; i < 2; ++i)
     {
@@ -561,44 +587,50 @@ void read_particles(Reader& r, ParticleSetDef& p)
   r.vec2("centre_m", p.placement.centre, kMetre, "centre of the placement circle");
   r.integer("max_attempts", p.placement.max_attempts, closed(1, 1e9),
             "random positions tried per particle before the placement gives up");
-  const int n_grading = r.tables("grading", [&](Reader& g, int i) {
-    g.section("One point of the grading curve (mass passing against equivalent diameter), "
-              "finest first. Default: 0 % at 35 mm, 100 % at 57 mm (the paper's Fig. 12 range).");
-    GradingPoint pt;
-    double passing_percent = 0.0;
-    g.real("diameter_mm", pt.diameter, kMillimetre, positive(),
-           "equivalent diameter (circle of the same area)", true);
-    g.real("passing_percent", passing_percent, kOne, closed(0.0, 100.0),
-           "mass percentage of particles finer than diameter_mm", true);
-    pt.passing = passing_percent / 100.0;
-    if (i == 0)
-      p.grading.clear();
-    if (i >= 0)
-      p.grading.push_back(pt);
-  });
+  const int n_grading = r.tables(
+      "grading",
+      [&](Reader& g, int i)
+      {
+        g.section(
+            "One point of the grading curve (mass passing against equivalent diameter), "
+            "finest first. Default: 0 % at 35 mm, 100 % at 57 mm (the paper's Fig. 12 range).");
+        GradingPoint pt;
+        double passing_percent = 0.0;
+        g.real("diameter_mm", pt.diameter, kMillimetre, positive(),
+               "equivalent diameter (circle of the same area)", true);
+        g.real("passing_percent", passing_percent, kOne, closed(0.0, 100.0),
+               "mass percentage of particles finer than diameter_mm", true);
+        pt.passing = passing_percent / 100.0;
+        if (i == 0)
+          p.grading.clear();
+        if (i >= 0)
+          p.grading.push_back(pt);
+      });
   (void)n_grading;
   r.only_for({"explicit"}, source);
-  r.tables("polygon", [&](Reader& g, int i) {
-    g.section("One explicitly given particle (particles.source = \"explicit\").");
-    ExplicitParticleDef e;
-    g.points("vertices_m", e.vertices, kMetre,
-             "vertices of a convex polygon, in order around it (either direction)", true);
-    g.text("material", e.material, "material name; empty: particles.material");
-    if (i >= 0)
-    {
-      try
-      {
-        ConvexPolygon check(e.vertices);
-      }
-      catch (const Error& err)
-      {
-        throw Error("'" + g.join_path("vertices_m") + "' is not a valid particle: " +
-                        err.problem(),
-                    err.hint(), g.location(g.join_path("vertices_m")));
-      }
-      p.explicit_particles.push_back(std::move(e));
-    }
-  });
+  r.tables("polygon",
+           [&](Reader& g, int i)
+           {
+             g.section("One explicitly given particle (particles.source = \"explicit\").");
+             ExplicitParticleDef e;
+             g.points("vertices_m", e.vertices, kMetre,
+                      "vertices of a convex polygon, in order around it (either direction)", true);
+             g.text("material", e.material, "material name; empty: particles.material");
+             if (i >= 0)
+             {
+               try
+               {
+                 ConvexPolygon check(e.vertices);
+               }
+               catch (const Error& err)
+               {
+                 throw Error("'" + g.join_path("vertices_m") +
+                                 "' is not a valid particle: " + err.problem(),
+                             err.hint(), g.location(g.join_path("vertices_m")));
+               }
+               p.explicit_particles.push_back(std::move(e));
+             }
+           });
   r.only_for({}, "");
 }
 
@@ -647,15 +679,18 @@ template <class Def>
 void read_effect(Reader& r, const std::string& key, std::optional<Def>& target,
                  const std::string& doc, void (*keys)(Reader&, Def&))
 {
-  r.table(key, [&](Reader& e) {
-    e.section(doc + " Declaring the table switches the effect on.");
-    Def d;
-    bool enabled = true;
-    e.boolean("enabled", enabled, "false switches the effect off without removing the table");
-    keys(e, d);
-    if (enabled)
-      target = d;
-  });
+  r.table(key,
+          [&](Reader& e)
+          {
+            e.section(doc + " Declaring the table switches the effect on.");
+            Def d;
+            bool enabled = true;
+            e.boolean("enabled", enabled,
+                      "false switches the effect off without removing the table");
+            keys(e, d);
+            if (enabled)
+              target = d;
+          });
 }
 
 void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
@@ -666,116 +701,137 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
   r.text("title", s.title, "free text, copied to the outputs");
   r.integer("seed", s.seed, non_negative(), "seed of every random choice (reproducible)");
 
-  int n_materials = r.tables("material", [&](Reader& m, int i) {
-    MaterialDef def;
-    read_material(m, def);
-    if (i == 0)
-      s.materials.clear();
-    if (i >= 0)
-      s.materials.push_back(def);
-  });
+  int n_materials = r.tables("material",
+                             [&](Reader& m, int i)
+                             {
+                               MaterialDef def;
+                               read_material(m, def);
+                               if (i == 0)
+                                 s.materials.clear();
+                               if (i >= 0)
+                                 s.materials.push_back(def);
+                             });
   (void)n_materials;
 
   r.table("particles", [&](Reader& p) { read_particles(p, s.particles); });
 
-  r.table("boundary", [&](Reader& b) {
-    b.section("The boundary of the assembly. Without this table there is none.");
-    static const std::vector<std::pair<std::string, BoundaryType>> types{
-        {"none", BoundaryType::none},
-        {"rubber_ring", BoundaryType::rubber_ring},
-        {"servo_walls", BoundaryType::servo_walls}};
-    b.choice("type", s.boundary.type, types,
-             "rubber_ring: the paper's (boundary particles on the convex envelope); "
-             "servo_walls: four rigid servo-controlled walls");
-  });
+  r.table("boundary",
+          [&](Reader& b)
+          {
+            b.section("The boundary of the assembly. Without this table there is none.");
+            static const std::vector<std::pair<std::string, BoundaryType>> types{
+                {"none", BoundaryType::none},
+                {"rubber_ring", BoundaryType::rubber_ring},
+                {"servo_walls", BoundaryType::servo_walls}};
+            b.choice("type", s.boundary.type, types,
+                     "rubber_ring: the paper's (boundary particles on the convex envelope); "
+                     "servo_walls: four rigid servo-controlled walls");
+          });
 
-  r.tables("stage", [&](Reader& st, int i) {
-    StageDef def;
-    read_stage(st, def, std::max(i, 0));
-    if (i >= 0)
-      s.stages.push_back(def);
-  });
+  r.tables("stage",
+           [&](Reader& st, int i)
+           {
+             StageDef def;
+             read_stage(st, def, std::max(i, 0));
+             if (i >= 0)
+               s.stages.push_back(def);
+           });
 
-  r.table("dem", [&](Reader& d) {
-    d.section("The DEM engine and its parameters (defaults: Table 2 of the paper).");
-    d.name("engine", s.dem.engine, {"polygon", "box2d"},
-           "polygon: rubble's overlap-area engine; box2d: Box2D 2.4 for cross-checks");
-    d.real("thickness_m", s.dem.thickness, kMetre, positive(), "out-of-plane thickness");
-    d.real("normal_stiffness_n_m", s.dem.normal_stiffness, kNPerM, positive(),
-           "contact normal stiffness");
-    d.real("tangential_stiffness_n_m", s.dem.tangential_stiffness, kNPerM, non_negative(),
-           "contact tangential stiffness");
-    d.real("time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 1.0),
-           "time step = safety x sqrt(m_min / k_n); above 1 the explicit scheme is unstable");
-  });
+  r.table("dem",
+          [&](Reader& d)
+          {
+            d.section("The DEM engine and its parameters (defaults: Table 2 of the paper).");
+            d.name("engine", s.dem.engine, {"polygon", "box2d"},
+                   "polygon: rubble's overlap-area engine; box2d: Box2D 2.4 for cross-checks");
+            d.real("thickness_m", s.dem.thickness, kMetre, positive(), "out-of-plane thickness");
+            d.real("normal_stiffness_n_m", s.dem.normal_stiffness, kNPerM, positive(),
+                   "contact normal stiffness");
+            d.real("tangential_stiffness_n_m", s.dem.tangential_stiffness, kNPerM, non_negative(),
+                   "contact tangential stiffness");
+            d.real(
+                "time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 1.0),
+                "time step = safety x sqrt(m_min / k_n); above 1 the explicit scheme is unstable");
+          });
 
-  r.table("crack", [&](Reader& c) {
-    c.section("The crack solver, used when [effects.breakage] is declared, and for specimen "
-              "tests.");
-    c.name("solver", s.crack.solver, {"xfem", "fem_line"},
-           "xfem: Heaviside-enriched XFEM (deal.II); fem_line: the FEM breakage-path predictor");
-    static const std::vector<std::pair<std::string, ElementType>> elements{
-        {"q1", ElementType::q1}, {"p1", ElementType::p1}, {"q2", ElementType::q2}};
-    c.choice("element", s.crack.element, elements,
-             "q1: FE_Q(1) quadrilaterals; p1: linear triangles (the paper's); q2: FE_Q(2)");
-    static const std::vector<std::pair<std::string, MeshKind>> meshes{
-        {"structured", MeshKind::structured}, {"unstructured", MeshKind::unstructured}};
-    c.choice("mesh", s.crack.mesh, meshes, "mesh of each particle");
-    c.integer("target_elements", s.crack.target_elements, closed(4, 1e6),
-              "elements per particle (the paper: about 120)");
-    static const std::vector<std::pair<std::string, SupportScheme>> supports{
-        {"statically_determinate", SupportScheme::statically_determinate},
-        {"inertia_relief", SupportScheme::inertia_relief}};
-    c.choice("support", s.crack.support, supports,
-             "statically_determinate: the paper's two constrained contacts; inertia_relief: "
-             "three rigid-body constraints, independent of the contacts");
-    static const std::vector<std::pair<std::string, PlaneModel>> planes{
-        {"stress", PlaneModel::stress}, {"strain", PlaneModel::strain}};
-    c.choice("plane", s.crack.plane, planes, "plane stress or plane strain");
-  });
+  r.table(
+      "crack",
+      [&](Reader& c)
+      {
+        c.section("The crack solver, used when [effects.breakage] is declared, and for specimen "
+                  "tests.");
+        c.name(
+            "solver", s.crack.solver, {"xfem", "fem_line"},
+            "xfem: Heaviside-enriched XFEM (deal.II); fem_line: the FEM breakage-path predictor");
+        static const std::vector<std::pair<std::string, ElementType>> elements{
+            {"q1", ElementType::q1}, {"p1", ElementType::p1}, {"q2", ElementType::q2}};
+        c.choice("element", s.crack.element, elements,
+                 "q1: FE_Q(1) quadrilaterals; p1: linear triangles (the paper's); q2: FE_Q(2)");
+        static const std::vector<std::pair<std::string, MeshKind>> meshes{
+            {"structured", MeshKind::structured}, {"unstructured", MeshKind::unstructured}};
+        c.choice("mesh", s.crack.mesh, meshes, "mesh of each particle");
+        c.integer("target_elements", s.crack.target_elements, closed(4, 1e6),
+                  "elements per particle (the paper: about 120)");
+        static const std::vector<std::pair<std::string, SupportScheme>> supports{
+            {"statically_determinate", SupportScheme::statically_determinate},
+            {"inertia_relief", SupportScheme::inertia_relief}};
+        c.choice("support", s.crack.support, supports,
+                 "statically_determinate: the paper's two constrained contacts; inertia_relief: "
+                 "three rigid-body constraints, independent of the contacts");
+        static const std::vector<std::pair<std::string, PlaneModel>> planes{
+            {"stress", PlaneModel::stress}, {"strain", PlaneModel::strain}};
+        c.choice("plane", s.crack.plane, planes, "plane stress or plane strain");
+      });
 
-  r.table("effects", [&](Reader& e) {
-    e.section("Physical effects. Only the declared ones are simulated.");
-    read_effect<GravityDef>(e, "gravity", s.effects.gravity, "Gravity.",
-                            [](Reader& g, GravityDef& d) {
-                              g.vec2("acceleration_m_s2", d.acceleration, kMPerS2,
-                                     "gravitational acceleration");
-                            });
-    read_effect<FrictionDef>(e, "friction", s.effects.friction, "Coulomb contact friction.",
-                             [](Reader& g, FrictionDef& d) {
-                               g.real("coefficient", d.coefficient, kOne, non_negative(),
-                                      "friction coefficient mu (Table 2: 0.5)");
-                             });
-    read_effect<LocalDampingDef>(e, "local_damping", s.effects.local_damping,
-                                 "Cundall's local non-viscous damping.",
-                                 [](Reader& g, LocalDampingDef& d) {
-                                   g.real("coefficient", d.coefficient, kOne, half_open(0.0, 1.0),
-                                          "damping coefficient");
+  r.table(
+      "effects",
+      [&](Reader& e)
+      {
+        e.section("Physical effects. Only the declared ones are simulated.");
+        read_effect<GravityDef>(e, "gravity", s.effects.gravity, "Gravity.",
+                                [](Reader& g, GravityDef& d) {
+                                  g.vec2("acceleration_m_s2", d.acceleration, kMPerS2,
+                                         "gravitational acceleration");
+                                });
+        read_effect<FrictionDef>(e, "friction", s.effects.friction, "Coulomb contact friction.",
+                                 [](Reader& g, FrictionDef& d)
+                                 {
+                                   g.real("coefficient", d.coefficient, kOne, non_negative(),
+                                          "friction coefficient mu (Table 2: 0.5)");
                                  });
-    read_effect<ViscousDampingDef>(e, "viscous_damping", s.effects.viscous_damping,
-                                   "Viscous contact damping.",
-                                   [](Reader& g, ViscousDampingDef& d) {
-                                     g.real("ratio", d.ratio, kOne, closed(0.0, 1.0),
-                                            "fraction of the critical contact damping");
-                                   });
-    read_effect<BreakageDef>(
-        e, "breakage", s.effects.breakage, "Particle breakage (DEM-XFEM coupling).",
-        [](Reader& g, BreakageDef& d) {
-          g.real("interval_percent", d.interval_percent, kOne, open_closed(0.0, 100.0),
-                 "DEM cycles between breakage rounds, % of the total cycles (paper: 0.4)");
-          double percent = d.min_fragment_fraction * 100.0;
-          g.real("min_fragment_percent", percent, kOne, half_open(0.0, 50.0),
-                 "a split that leaves a fragment below this % of the parent's area is not made");
-          d.min_fragment_fraction = percent / 100.0;
-        });
-  });
+        read_effect<LocalDampingDef>(e, "local_damping", s.effects.local_damping,
+                                     "Cundall's local non-viscous damping.",
+                                     [](Reader& g, LocalDampingDef& d) {
+                                       g.real("coefficient", d.coefficient, kOne,
+                                              half_open(0.0, 1.0), "damping coefficient");
+                                     });
+        read_effect<ViscousDampingDef>(e, "viscous_damping", s.effects.viscous_damping,
+                                       "Viscous contact damping.",
+                                       [](Reader& g, ViscousDampingDef& d) {
+                                         g.real("ratio", d.ratio, kOne, closed(0.0, 1.0),
+                                                "fraction of the critical contact damping");
+                                       });
+        read_effect<BreakageDef>(
+            e, "breakage", s.effects.breakage, "Particle breakage (DEM-XFEM coupling).",
+            [](Reader& g, BreakageDef& d)
+            {
+              g.real("interval_percent", d.interval_percent, kOne, open_closed(0.0, 100.0),
+                     "DEM cycles between breakage rounds, % of the total cycles (paper: 0.4)");
+              double percent = d.min_fragment_fraction * 100.0;
+              g.real(
+                  "min_fragment_percent", percent, kOne, half_open(0.0, 50.0),
+                  "a split that leaves a fragment below this % of the parent's area is not made");
+              d.min_fragment_fraction = percent / 100.0;
+            });
+      });
 
-  r.table("output", [&](Reader& o) {
-    o.section("What `rubble run` writes under --out.");
-    o.boolean("polygons", s.output.polygons,
-              "particle polygons as particles.csv and particles.vtk (ParaView)");
-    o.boolean("plots", s.output.plots, "PNG plots (Debian's python3-matplotlib)");
-  });
+  r.table("output",
+          [&](Reader& o)
+          {
+            o.section("What `rubble run` writes under --out.");
+            o.boolean("polygons", s.output.polygons,
+                      "particle polygons as particles.csv and particles.vtk (ParaView)");
+            o.boolean("plots", s.output.plots, "PNG plots (Debian's python3-matplotlib)");
+          });
   r.finish();
 }
 
@@ -825,7 +881,8 @@ void check_scene(const Context& ctx, const SceneDef& s)
   }
   else if (p.explicit_particles.empty())
     throw Error("particles.source is \"explicit\" but no [[particles.polygon]] is given",
-                "add [[particles.polygon]] tables with vertices_m", ctx.location_of("particles.source"));
+                "add [[particles.polygon]] tables with vertices_m",
+                ctx.location_of("particles.source"));
 
   if (!s.stages.empty() && s.boundary.type == BoundaryType::none)
     throw Error("the scene has loading stages but no boundary to apply them",
@@ -839,7 +896,7 @@ void check_scene(const Context& ctx, const SceneDef& s)
 struct PathSegment
 {
   std::string name;
-  long index = -1;  ///< array element, or -1
+  long index = -1; ///< array element, or -1
 };
 
 std::vector<PathSegment> parse_path(const std::string& path, const std::string& spec)
@@ -940,8 +997,10 @@ void apply_override(Context& ctx, toml::table& root, const std::string& spec)
                     "only existing [[" + full + "]] entries can be addressed by index",
                     "--set " + spec);
       if (static_cast<std::size_t>(seg.index) >= a->size())
-        throw Error("'" + full + "[" + std::to_string(seg.index) + "]' does not exist: the "
-                        "scene has " + std::to_string(a->size()) + " [[" + full + "]] entries",
+        throw Error("'" + full + "[" + std::to_string(seg.index) +
+                        "]' does not exist: the "
+                        "scene has " +
+                        std::to_string(a->size()) + " [[" + full + "]] entries",
                     "count from 0", "--set " + spec);
       if (last)
         throw Error("a whole array element cannot be replaced", "set one of its keys instead",

@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <system_error>
-
 #include <unistd.h>
 
 namespace fs = std::filesystem;

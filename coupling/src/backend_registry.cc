@@ -59,7 +59,13 @@ std::unique_ptr<CrackSolver> BackendRegistry::make_crack_solver(const SceneDef& 
   return it->second(scene);
 }
 
-std::vector<std::string> BackendRegistry::dem_engines() const { return names_of(dem_); }
-std::vector<std::string> BackendRegistry::crack_solvers() const { return names_of(crack_); }
+std::vector<std::string> BackendRegistry::dem_engines() const
+{
+  return names_of(dem_);
+}
+std::vector<std::string> BackendRegistry::crack_solvers() const
+{
+  return names_of(crack_);
+}
 
 } // namespace rubble

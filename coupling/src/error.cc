@@ -22,6 +22,9 @@ Error::Error(std::string problem, std::string hint, std::string where)
 {
 }
 
-Error Error::located_at(std::string where) const { return Error(problem_, hint_, std::move(where)); }
+Error Error::located_at(std::string where) const
+{
+  return Error(problem_, hint_, std::move(where));
+}
 
 } // namespace rubble

@@ -11,6 +11,9 @@ void register_solvers(BackendRegistry& /*registry*/)
   // Until then a scene that declares [effects.breakage] is refused with the list of solvers.
 }
 
-std::string deal_ii_version() { return DEAL_II_PACKAGE_VERSION; }
+std::string deal_ii_version()
+{
+  return DEAL_II_PACKAGE_VERSION;
+}
 
 } // namespace rubble::fem

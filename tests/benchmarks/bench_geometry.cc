@@ -18,9 +18,10 @@ std::vector<std::pair<ConvexPolygon, ConvexPolygon>> contact_pairs(int n)
   std::vector<std::pair<ConvexPolygon, ConvexPolygon>> pairs;
   for (int i = 0; i < n; ++i)
   {
-    auto make = [&](Vec2 at) {
-      ConvexPolygon p = make_ellipse_polygon(random.integer(5, 8), random.uniform(1.0, 1.6),
-                                             0.6, random);
+    auto make = [&](Vec2 at)
+    {
+      ConvexPolygon p =
+          make_ellipse_polygon(random.integer(5, 8), random.uniform(1.0, 1.6), 0.6, random);
       const double s = 0.045 / p.equivalent_diameter();
       std::vector<Vec2> v;
       for (const Vec2& x : p.vertices())

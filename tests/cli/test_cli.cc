@@ -1,11 +1,10 @@
 // The command line as a user runs it: exit status, messages on stderr, and the rule that a
 // failed run writes nothing under --out.
-#include <gtest/gtest.h>
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <gtest/gtest.h>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -17,7 +16,7 @@ namespace
 struct Result
 {
   int status = -1;
-  std::string output;  // stdout and stderr
+  std::string output; // stdout and stderr
 };
 
 Result rubble(const std::string& args)
@@ -38,14 +37,17 @@ Result rubble(const std::string& args)
 /// A fresh temporary folder for one test.
 fs::path temp_dir(const std::string& name)
 {
-  const fs::path d = fs::temp_directory_path() / ("rubble_cli_" + name + "_" +
-                                                  std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rubble_cli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write(const fs::path& p, const std::string& text)
+{
+  std::ofstream(p) << text;
+}
 
 std::string read(const fs::path& p)
 {
@@ -72,7 +74,7 @@ TEST(Cli, CheckReportsAMisspelledKeyWithFileLineColumnAndStatus2)
   const Result r = rubble("check " + (d / "bad.toml").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find((d / "bad.toml").string() + ":4:3: error: unknown key "
-                                                     "'particles.cuont'"),
+                                                      "'particles.cuont'"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("did you mean 'count'"), std::string::npos) << r.output;
@@ -127,10 +129,10 @@ TEST(Cli, SameSeedSameParticles)
   const std::string common = " --set particles.count=60 --set output.plots=false";
   ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "a").string() + common).status, 0);
   ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "b").string() + common).status, 0);
-  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "c").string() + common +
-                   " --set seed=99")
-                .status,
-            0);
+  ASSERT_EQ(
+      rubble("run " + kQuickstart + " --out " + (d / "c").string() + common + " --set seed=99")
+          .status,
+      0);
   EXPECT_EQ(read(d / "a" / "particles.csv"), read(d / "b" / "particles.csv"));
   EXPECT_NE(read(d / "a" / "particles.csv"), read(d / "c" / "particles.csv"));
   fs::remove_all(d);
@@ -142,7 +144,7 @@ TEST(Cli, HelpAndBadCommands)
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.output.find("[dem]"), std::string::npos);
   EXPECT_EQ(rubble("frobnicate").status, 2);
-  EXPECT_EQ(rubble("run " + kQuickstart).status, 2);  // no --out
+  EXPECT_EQ(rubble("run " + kQuickstart).status, 2); // no --out
   const Result missing = rubble("check /nonexistent/scene.toml");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("cannot open"), std::string::npos);

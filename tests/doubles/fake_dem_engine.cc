@@ -85,7 +85,8 @@ void FakeDemEngine::contact_loads(std::vector<ContactLoad>& out) const
       loads.push_back({c.b, c.a, c.point, -c.force});
     }
   std::stable_sort(loads.begin(), loads.end(),
-                   [](const ContactLoad& x, const ContactLoad& y) { return x.particle < y.particle; });
+                   [](const ContactLoad& x, const ContactLoad& y)
+                   { return x.particle < y.particle; });
   out.insert(out.end(), loads.begin(), loads.end());
 }
 
@@ -96,7 +97,10 @@ void FakeDemEngine::particle_states(std::vector<ParticleState>& out) const
       out.push_back(s.state);
 }
 
-ConvexPolygon FakeDemEngine::shape(ParticleId id) const { return *slot(id).shape; }
+ConvexPolygon FakeDemEngine::shape(ParticleId id) const
+{
+  return *slot(id).shape;
+}
 
 double FakeDemEngine::mass(ParticleId id) const
 {
@@ -116,8 +120,8 @@ void FakeDemEngine::apply_breakage(const std::vector<BreakageEvent>& events,
     {
       // Rigid-body velocity field of the parent at the child's centroid.
       const Vec2 r = child->centroid() - c;
-      ParticleDef def{*child, p.material,
-                      p.velocity + p.angular_velocity * Vec2(-r.y(), r.x()), p.angular_velocity};
+      ParticleDef def{*child, p.material, p.velocity + p.angular_velocity * Vec2(-r.y(), r.x()),
+                      p.angular_velocity};
       children.push_back(add_particle(def));
     }
   }

@@ -46,7 +46,7 @@ private:
   struct Slot
   {
     std::uint32_t generation = 0;
-    std::optional<ConvexPolygon> shape;  ///< empty when the slot is free
+    std::optional<ConvexPolygon> shape; ///< empty when the slot is free
     ParticleState state;
   };
   struct Scripted

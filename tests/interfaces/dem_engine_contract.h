@@ -63,7 +63,7 @@ inline void check_dem_engine_contract(DemEngine& engine)
   engine.apply_breakage({BreakageEvent{a, *cut.left, *cut.right}}, children);
   ASSERT_EQ(children.size(), 2u);
   EXPECT_FALSE(engine.alive(a));
-  EXPECT_EQ(engine.n_particles(), 4u);  // c, d and the two children
+  EXPECT_EQ(engine.n_particles(), 4u); // c, d and the two children
   double area = 0.0;
   std::vector<ParticleState> after;
   engine.particle_states(after);

@@ -29,7 +29,7 @@ TEST(DemEngineContract, ScriptedLoadsComeInPairsAndVanishWithTheirParticles)
   std::vector<ContactLoad> loads;
   engine.contact_loads(loads);
   ASSERT_EQ(loads.size(), 2u);
-  EXPECT_EQ((loads[0].force + loads[1].force).norm(), 0.0);  // action = reaction
+  EXPECT_EQ((loads[0].force + loads[1].force).norm(), 0.0); // action = reaction
   engine.remove_particle(b);
   loads.clear();
   engine.contact_loads(loads);
@@ -104,7 +104,8 @@ TEST(BackendRegistry, UnknownNamesListWhatIsAvailable)
     EXPECT_NE(e.problem().find("'nonexistent' is not available"), std::string::npos);
     EXPECT_NE(e.problem().find("none is built"), std::string::npos);
   }
-  registry.add_dem_engine("fake", [](const SceneDef&) { return std::make_unique<FakeDemEngine>(); });
+  registry.add_dem_engine("fake",
+                          [](const SceneDef&) { return std::make_unique<FakeDemEngine>(); });
   try
   {
     registry.make_dem_engine(scene);
@@ -127,14 +128,18 @@ struct CountingRegistry
   int dem_built = 0, crack_built = 0;
   CountingRegistry()
   {
-    registry.add_dem_engine("fake", [this](const SceneDef&) {
-      ++dem_built;
-      return std::make_unique<FakeDemEngine>();
-    });
-    registry.add_crack_solver("scripted", [this](const SceneDef&) {
-      ++crack_built;
-      return std::make_unique<ScriptedCrackSolver>();
-    });
+    registry.add_dem_engine("fake",
+                            [this](const SceneDef&)
+                            {
+                              ++dem_built;
+                              return std::make_unique<FakeDemEngine>();
+                            });
+    registry.add_crack_solver("scripted",
+                              [this](const SceneDef&)
+                              {
+                                ++crack_built;
+                                return std::make_unique<ScriptedCrackSolver>();
+                              });
   }
 };
 

@@ -3,7 +3,6 @@
 #include "rubble/io/scene_reader.h"
 
 #include <gtest/gtest.h>
-
 #include <string>
 
 using rubble::Error;
@@ -248,10 +247,10 @@ vertices_m = [[0, 0], [1, 0], [0, 1]]
 
 TEST(SceneOverrides, SetReplacesAndCreatesKeys)
 {
-  const SceneDef s = read_scene_string(kStaged, "s.toml",
-                                       {"dem.engine=box2d", "particles.count=12",
-                                        "stage[1].pressure_mpa=4", "effects.gravity.enabled=true",
-                                        "title=\"a b\""});
+  const SceneDef s =
+      read_scene_string(kStaged, "s.toml",
+                        {"dem.engine=box2d", "particles.count=12", "stage[1].pressure_mpa=4",
+                         "effects.gravity.enabled=true", "title=\"a b\""});
   EXPECT_EQ(s.dem.engine, "box2d");
   EXPECT_EQ(s.particles.count, 12);
   EXPECT_DOUBLE_EQ(s.stages[1].pressure, 4e6);
@@ -275,10 +274,10 @@ TEST(SceneOverrides, ErrorsNameTheOverride)
 TEST(SceneReference, ListsEveryKeyWithItsStructDefault)
 {
   const std::string ref = rubble::io::scene_reference();
-  for (const char* key : {"seed", "ucs_mpa", "density_kg_m3", "count", "diameter_mm",
-                          "vertices_m", "time_step_safety", "normal_stiffness_n_m",
-                          "interval_percent", "confining_pressure_mpa", "acceleration_m_s2",
-                          "[effects.breakage]", "[stage[]]", "[particles.grading[]]"})
+  for (const char* key :
+       {"seed", "ucs_mpa", "density_kg_m3", "count", "diameter_mm", "vertices_m",
+        "time_step_safety", "normal_stiffness_n_m", "interval_percent", "confining_pressure_mpa",
+        "acceleration_m_s2", "[effects.breakage]", "[stage[]]", "[particles.grading[]]"})
     EXPECT_NE(ref.find(key), std::string::npos) << key;
   // The default printed for dem.time_step_safety is the struct's, in the key's unit.
   const std::size_t at = ref.find("time_step_safety");

@@ -26,22 +26,22 @@ namespace rubble
 
 struct PointLoad
 {
-  Vec2 point{0.0, 0.0};  ///< m, body frame, on or near the boundary
-  Vec2 force{0.0, 0.0};  ///< N
+  Vec2 point{0.0, 0.0}; ///< m, body frame, on or near the boundary
+  Vec2 force{0.0, 0.0}; ///< N
 };
 
 /// A particle's crack so far: a polyline from where it started to its tip(s).
 struct CrackHistory
 {
-  std::vector<Vec2> path;  ///< m, body frame; empty if the particle has never cracked
+  std::vector<Vec2> path; ///< m, body frame; empty if the particle has never cracked
   bool empty() const noexcept { return path.empty(); }
 };
 
 enum class CrackOutcome
 {
-  no_crack,  ///< nothing failed
-  stopped,   ///< a crack started or grew, and stopped inside the particle
-  broken     ///< the crack reached the boundary: the particle splits in two
+  no_crack, ///< nothing failed
+  stopped,  ///< a crack started or grew, and stopped inside the particle
+  broken    ///< the crack reached the boundary: the particle splits in two
 };
 
 struct CrackAnalysisInput
@@ -49,7 +49,7 @@ struct CrackAnalysisInput
   ParticleId id;                        ///< for per-particle caching
   const ConvexPolygon* shape = nullptr; ///< body frame, centroid at the origin
   const MaterialDef* material = nullptr;
-  double thickness = 1.0;               ///< m
+  double thickness = 1.0; ///< m
   std::vector<PointLoad> loads;
   const CrackHistory* history = nullptr;
 };

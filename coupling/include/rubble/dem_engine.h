@@ -28,32 +28,32 @@ namespace rubble
 /// What is needed to add one particle.
 struct ParticleDef
 {
-  ConvexPolygon shape;            ///< world coordinates at creation
-  int material = 0;               ///< index into SceneDef::materials
-  Vec2 velocity{0.0, 0.0};        ///< m/s, of the centroid
-  double angular_velocity = 0.0;  ///< rad/s
+  ConvexPolygon shape;           ///< world coordinates at creation
+  int material = 0;              ///< index into SceneDef::materials
+  Vec2 velocity{0.0, 0.0};       ///< m/s, of the centroid
+  double angular_velocity = 0.0; ///< rad/s
 };
 
 /// The state of one particle, as reported after a step.
 struct ParticleState
 {
   ParticleId id;
-  Vec2 position{0.0, 0.0};        ///< m, centroid
-  double angle = 0.0;             ///< rad, rotation since creation
-  Vec2 velocity{0.0, 0.0};        ///< m/s
-  double angular_velocity = 0.0;  ///< rad/s
+  Vec2 position{0.0, 0.0};       ///< m, centroid
+  double angle = 0.0;            ///< rad, rotation since creation
+  Vec2 velocity{0.0, 0.0};       ///< m/s
+  double angular_velocity = 0.0; ///< rad/s
   int material = 0;
-  bool on_boundary = false;       ///< a boundary particle (never broken, paper §4)
+  bool on_boundary = false; ///< a boundary particle (never broken, paper §4)
 };
 
 /// One contact force acting on a particle. A contact between two particles appears twice,
 /// once for each, with opposite forces at the same point.
 struct ContactLoad
 {
-  ParticleId particle;            ///< the particle the force acts on
-  ParticleId partner;             ///< the other particle, or kWallPartner
-  Vec2 point{0.0, 0.0};           ///< m, world coordinates
-  Vec2 force{0.0, 0.0};           ///< N, world frame, on `particle`
+  ParticleId particle;  ///< the particle the force acts on
+  ParticleId partner;   ///< the other particle, or kWallPartner
+  Vec2 point{0.0, 0.0}; ///< m, world coordinates
+  Vec2 force{0.0, 0.0}; ///< N, world frame, on `particle`
 };
 
 /// Replace `parent` by two particles (a crack reached its boundary).
@@ -61,8 +61,8 @@ struct ContactLoad
 struct BreakageEvent
 {
   ParticleId parent;
-  ConvexPolygon child_a;  ///< world coordinates
-  ConvexPolygon child_b;  ///< world coordinates
+  ConvexPolygon child_a; ///< world coordinates
+  ConvexPolygon child_b; ///< world coordinates
 };
 
 /// Average stress of the assembly (Love-Weber, sum of f (x) l over the area), Pa.

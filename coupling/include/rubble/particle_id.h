@@ -12,8 +12,8 @@ namespace rubble
 
 struct ParticleId
 {
-  std::uint32_t index = UINT32_MAX;  ///< slot in the engine's arrays
-  std::uint32_t generation = 0;      ///< incremented each time the slot is reused
+  std::uint32_t index = UINT32_MAX; ///< slot in the engine's arrays
+  std::uint32_t generation = 0;     ///< incremented each time the slot is reused
 
   bool valid() const noexcept { return index != UINT32_MAX; }
   friend bool operator==(ParticleId a, ParticleId b)

@@ -12,11 +12,11 @@ namespace rubble
 
 struct ParticleSet
 {
-  std::vector<ConvexPolygon> shapes;  ///< world coordinates, m
-  std::vector<int> material;          ///< index into SceneDef::materials, per particle
-  std::vector<int> type;              ///< generator type template, -1 for explicit particles
-  double region_diameter = 0.0;       ///< m, placement circle (0 for explicit particles)
-  long placement_attempts = 0;        ///< positions tried by the generator
+  std::vector<ConvexPolygon> shapes; ///< world coordinates, m
+  std::vector<int> material;         ///< index into SceneDef::materials, per particle
+  std::vector<int> type;             ///< generator type template, -1 for explicit particles
+  double region_diameter = 0.0;      ///< m, placement circle (0 for explicit particles)
+  long placement_attempts = 0;       ///< positions tried by the generator
 };
 
 /// Builds the particles of `scene` with randomness from `scene.seed`. Deterministic.

@@ -25,23 +25,23 @@ namespace rubble
 struct MaterialDef
 {
   std::string name = "rock";
-  double density = 2500.0;         ///< kg/m^3
-  double youngs_modulus = 30.0e9;  ///< Pa (Table 2 loses E; the 2D traction field does not need it)
-  double poisson_ratio = 0.2;      ///< 1
-  double ucs = 150.0e6;            ///< Pa, uniaxial compressive strength sigma_ci
-  double hoek_brown_mi = 25.0;     ///< 1, Hoek-Brown m_i of the intact rock
+  double density = 2500.0;        ///< kg/m^3
+  double youngs_modulus = 30.0e9; ///< Pa (Table 2 loses E; the 2D traction field does not need it)
+  double poisson_ratio = 0.2;     ///< 1
+  double ucs = 150.0e6;           ///< Pa, uniaxial compressive strength sigma_ci
+  double hoek_brown_mi = 25.0;    ///< 1, Hoek-Brown m_i of the intact rock
 };
 
 /// One explicitly given particle.
 struct ExplicitParticleDef
 {
-  std::vector<Vec2> vertices;  ///< m, world coordinates
-  std::string material;        ///< material name; empty means the particle set's material
+  std::vector<Vec2> vertices; ///< m, world coordinates
+  std::string material;       ///< material name; empty means the particle set's material
 };
 
 enum class ParticleSource
 {
-  generator,  ///< the paper's generator (ellipse polygons, grading, placement)
+  generator, ///< the paper's generator (ellipse polygons, grading, placement)
   explicit_list
 };
 
@@ -49,9 +49,9 @@ enum class ParticleSource
 struct ParticleSetDef
 {
   ParticleSource source = ParticleSource::generator;
-  std::string material = "rock";  ///< material of generated particles
-  int count = 200;                ///< number of generated particles
-  ShapeDef shape;                 ///< particle types
+  std::string material = "rock"; ///< material of generated particles
+  int count = 200;               ///< number of generated particles
+  ShapeDef shape;                ///< particle types
   /// Grading curve (mass passing against equivalent diameter). Default: uniform by mass
   /// between 35 and 57 mm, the paper's range (Fig. 12).
   std::vector<GradingPoint> grading{{0.035, 0.0}, {0.057, 1.0}};
@@ -61,9 +61,9 @@ struct ParticleSetDef
 
 enum class BoundaryType
 {
-  none,         ///< free particles (no boundary is built)
-  rubber_ring,  ///< the paper's boundary: convex envelope through the boundary particles
-  servo_walls   ///< four rigid walls, servo-controlled (the usual DEM boundary)
+  none,        ///< free particles (no boundary is built)
+  rubber_ring, ///< the paper's boundary: convex envelope through the boundary particles
+  servo_walls  ///< four rigid walls, servo-controlled (the usual DEM boundary)
 };
 
 struct BoundaryDef
@@ -73,10 +73,10 @@ struct BoundaryDef
 
 enum class StageType
 {
-  isotropic_compaction,  ///< strain-controlled, to a target void ratio
-  relax,                 ///< no loading, until static
-  hydrostatic,           ///< stress-controlled, to a pressure
-  biaxial_shear          ///< vertical strain control at constant horizontal stress
+  isotropic_compaction, ///< strain-controlled, to a target void ratio
+  relax,                ///< no loading, until static
+  hydrostatic,          ///< stress-controlled, to a pressure
+  biaxial_shear         ///< vertical strain control at constant horizontal stress
 };
 
 /// One loading stage. Only the fields that apply to `type` are read from a scene.
@@ -84,34 +84,34 @@ struct StageDef
 {
   std::string name;
   StageType type = StageType::relax;
-  std::int64_t max_cycles = 1000000;      ///< DEM cycles at most (all stages)
-  double strain_rate = 0.01;              ///< 1/s (isotropic_compaction)
-  double target_void_ratio = 0.3;         ///< 1 (isotropic_compaction)
+  std::int64_t max_cycles = 1000000; ///< DEM cycles at most (all stages)
+  double strain_rate = 0.01;         ///< 1/s (isotropic_compaction)
+  double target_void_ratio = 0.3;    ///< 1 (isotropic_compaction)
   /// Friction coefficient while compacting (isotropic_compaction); < 0: the scene's friction.
   double compaction_friction = -1.0;
-  double unbalanced_force_ratio = 1e-3;   ///< 1, static when below (relax, hydrostatic)
-  double pressure = 1.0e6;                ///< Pa (hydrostatic)
-  double stress_tolerance = 0.01;         ///< 1, relative (hydrostatic, biaxial_shear)
-  double confining_pressure = 1.0e6;      ///< Pa (biaxial_shear)
-  double axial_strain_rate = 0.01;        ///< 1/s (biaxial_shear)
-  double max_axial_strain = 0.18;         ///< 1 (biaxial_shear)
+  double unbalanced_force_ratio = 1e-3; ///< 1, static when below (relax, hydrostatic)
+  double pressure = 1.0e6;              ///< Pa (hydrostatic)
+  double stress_tolerance = 0.01;       ///< 1, relative (hydrostatic, biaxial_shear)
+  double confining_pressure = 1.0e6;    ///< Pa (biaxial_shear)
+  double axial_strain_rate = 0.01;      ///< 1/s (biaxial_shear)
+  double max_axial_strain = 0.18;       ///< 1 (biaxial_shear)
 };
 
 /// The DEM engine and its numerical parameters (Table 2).
 struct DemDef
 {
-  std::string engine = "polygon";        ///< "polygon" (ours) or "box2d" (cross-checks)
-  double thickness = 1.0;                ///< m, out-of-plane thickness
-  double normal_stiffness = 2.0e7;       ///< N/m
-  double tangential_stiffness = 2.0e7;   ///< N/m
-  double time_step_safety = 0.2;         ///< 1, time step = safety * sqrt(m_min / k)
+  std::string engine = "polygon";      ///< "polygon" (ours) or "box2d" (cross-checks)
+  double thickness = 1.0;              ///< m, out-of-plane thickness
+  double normal_stiffness = 2.0e7;     ///< N/m
+  double tangential_stiffness = 2.0e7; ///< N/m
+  double time_step_safety = 0.2;       ///< 1, time step = safety * sqrt(m_min / k)
 };
 
 enum class ElementType
 {
-  q1,  ///< FE_Q(1) on quadrilaterals (default)
-  p1,  ///< FE_SimplexP(1) on triangles (the paper's)
-  q2   ///< FE_Q(2), accuracy option
+  q1, ///< FE_Q(1) on quadrilaterals (default)
+  p1, ///< FE_SimplexP(1) on triangles (the paper's)
+  q2  ///< FE_Q(2), accuracy option
 };
 enum class MeshKind
 {
@@ -120,8 +120,8 @@ enum class MeshKind
 };
 enum class SupportScheme
 {
-  statically_determinate,  ///< the paper's: two contact points constrained
-  inertia_relief           ///< three rigid-body constraints, independent of the contacts
+  statically_determinate, ///< the paper's: two contact points constrained
+  inertia_relief          ///< three rigid-body constraints, independent of the contacts
 };
 enum class PlaneModel
 {
@@ -132,34 +132,34 @@ enum class PlaneModel
 /// The crack solver and its numerical parameters.
 struct CrackDef
 {
-  std::string solver = "xfem";            ///< "xfem" or "fem_line" (Bagherzadeh-Khalkhali)
+  std::string solver = "xfem"; ///< "xfem" or "fem_line" (Bagherzadeh-Khalkhali)
   ElementType element = ElementType::q1;
   MeshKind mesh = MeshKind::structured;
-  int target_elements = 120;              ///< elements per particle (paper: about 120)
+  int target_elements = 120; ///< elements per particle (paper: about 120)
   SupportScheme support = SupportScheme::inertia_relief;
   PlaneModel plane = PlaneModel::stress;
 };
 
 struct GravityDef
 {
-  Vec2 acceleration{0.0, -9.81};  ///< m/s^2
+  Vec2 acceleration{0.0, -9.81}; ///< m/s^2
 };
 struct FrictionDef
 {
-  double coefficient = 0.5;  ///< 1, Coulomb (Table 2)
+  double coefficient = 0.5; ///< 1, Coulomb (Table 2)
 };
 struct LocalDampingDef
 {
-  double coefficient = 0.7;  ///< 1, Cundall's local non-viscous damping
+  double coefficient = 0.7; ///< 1, Cundall's local non-viscous damping
 };
 struct ViscousDampingDef
 {
-  double ratio = 0.05;  ///< 1, fraction of critical contact damping
+  double ratio = 0.05; ///< 1, fraction of critical contact damping
 };
 struct BreakageDef
 {
-  double interval_percent = 0.4;    ///< DEM/XFEM interval, % of the total DEM cycles (paper: 0.4)
-  double min_fragment_fraction = 0.01;  ///< 1, smaller fragments are not split off
+  double interval_percent = 0.4; ///< DEM/XFEM interval, % of the total DEM cycles (paper: 0.4)
+  double min_fragment_fraction = 0.01; ///< 1, smaller fragments are not split off
 };
 
 /// Physical effects. Absent means not simulated and not built.
@@ -174,14 +174,14 @@ struct EffectsDef
 
 struct OutputDef
 {
-  bool polygons = true;  ///< write the particle polygons (CSV and VTK for ParaView)
-  bool plots = true;     ///< write PNG plots (needs Debian's python3-matplotlib)
+  bool polygons = true; ///< write the particle polygons (CSV and VTK for ParaView)
+  bool plots = true;    ///< write PNG plots (needs Debian's python3-matplotlib)
 };
 
 struct SceneDef
 {
   std::string title;
-  std::uint64_t seed = 1;  ///< every random choice derives from it
+  std::uint64_t seed = 1; ///< every random choice derives from it
   std::vector<MaterialDef> materials{MaterialDef{}};
   ParticleSetDef particles;
   BoundaryDef boundary;

@@ -25,9 +25,9 @@ using ProgressFn = std::function<void(const std::string& stage, double fraction)
 struct RunReport
 {
   ParticleSet particles;
-  double solid_area = 0.0;      ///< m^2, sum of particle areas
-  double wall_seconds = 0.0;    ///< s, for the whole run
-  bool dem_built = false;       ///< a DEM engine was built (the scene has stages)
+  double solid_area = 0.0;   ///< m^2, sum of particle areas
+  double wall_seconds = 0.0; ///< s, for the whole run
+  bool dem_built = false;    ///< a DEM engine was built (the scene has stages)
   bool crack_solver_built = false;
 };
 

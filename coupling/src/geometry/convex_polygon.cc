@@ -53,7 +53,10 @@ Mat2 RigidTransform::rotation() const
   return r;
 }
 
-Vec2 RigidTransform::apply(const Vec2& x) const { return rotation() * x + translation; }
+Vec2 RigidTransform::apply(const Vec2& x) const
+{
+  return rotation() * x + translation;
+}
 
 ConvexPolygon::ConvexPolygon(std::vector<Vec2> v)
 {
@@ -180,7 +183,10 @@ void ConvexPolygon::compute_properties()
     circumradius_ = std::max(circumradius_, (p - centroid_).norm());
 }
 
-double ConvexPolygon::equivalent_diameter() const noexcept { return std::sqrt(4.0 * area_ / kPi); }
+double ConvexPolygon::equivalent_diameter() const noexcept
+{
+  return std::sqrt(4.0 * area_ / kPi);
+}
 
 bool ConvexPolygon::contains(const Vec2& p) const
 {

@@ -58,7 +58,7 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   const Vec2 origin = 0.5 * (bp.lower + bp.upper);
   std::vector<Vec2>& subject = out.polygon;
   std::vector<Vec2>& next = out.scratch;
-  std::vector<unsigned char>& flag = out.edge_on_p;  // edge i -> i+1 lies on p's boundary
+  std::vector<unsigned char>& flag = out.edge_on_p; // edge i -> i+1 lies on p's boundary
   std::vector<unsigned char>& next_flag = out.scratch_flags;
   subject.clear();
   flag.clear();
@@ -75,7 +75,7 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   {
     const Vec2 a = q.vertex(j) - origin;
     const Vec2 edge = q.vertex(j + 1) - q.vertex(j);
-    const double band = tol * edge.norm();  // tolerance on the unnormalised cross product
+    const double band = tol * edge.norm(); // tolerance on the unnormalised cross product
     next.clear();
     next_flag.clear();
     const std::size_t n = subject.size();

@@ -38,8 +38,8 @@ void validate_grading(const std::vector<GradingPoint>& g)
     if (!(g[i].passing >= 0.0 && g[i].passing <= 1.0))
       throw Error(at + " has passing outside 0..100 %", fix, where);
     if (i > 0 && !(g[i].diameter > g[i - 1].diameter))
-      throw Error(at + " (" + mm(g[i].diameter) + ") is not coarser than the point before it",
-                  fix, where);
+      throw Error(at + " (" + mm(g[i].diameter) + ") is not coarser than the point before it", fix,
+                  where);
     if (i > 0 && g[i].passing < g[i - 1].passing)
       throw Error(at + " has less passing than the point before it", fix, where);
   }
@@ -61,8 +61,7 @@ double mass_passing(const std::vector<ConvexPolygon>& particles, double diameter
   return total > 0.0 ? finer / total : 0.0;
 }
 
-std::vector<double> sample_diameters(const std::vector<GradingPoint>& g, int count,
-                                     Random& random)
+std::vector<double> sample_diameters(const std::vector<GradingPoint>& g, int count, Random& random)
 {
   validate_grading(g);
   require(count >= 1, "the particle count must be at least 1", "", "particles.count");
@@ -184,7 +183,8 @@ Assembly generate_assembly(const std::vector<ConvexPolygon>& types,
   const int nc = static_cast<int>(std::ceil(diameter / h)) + 1;
   const Vec2 lower = placement.centre - Vec2(radius, radius);
   std::vector<std::vector<int>> cells(static_cast<std::size_t>(nc * nc));
-  auto cell_of = [&](const Vec2& p) {
+  auto cell_of = [&](const Vec2& p)
+  {
     const int i = std::clamp(static_cast<int>((p.x() - lower.x()) / h), 0, nc - 1);
     const int j = std::clamp(static_cast<int>((p.y() - lower.y()) / h), 0, nc - 1);
     return std::pair<int, int>(i, j);
@@ -228,10 +228,9 @@ Assembly generate_assembly(const std::vector<ConvexPolygon>& types,
       }
     }
     if (!placed)
-      throw Error("could not place particle " + std::to_string(k + 1) + " of " +
-                      std::to_string(n) + " (" + mm(shape.equivalent_diameter()) +
-                      ") without overlap after " + std::to_string(placement.max_attempts) +
-                      " attempts",
+      throw Error("could not place particle " + std::to_string(k + 1) + " of " + std::to_string(n) +
+                      " (" + mm(shape.equivalent_diameter()) + ") without overlap after " +
+                      std::to_string(placement.max_attempts) + " attempts",
                   "lower particles.solid_fraction, or set a larger particles.region_diameter_m",
                   "particles");
   }

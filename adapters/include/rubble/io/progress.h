@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <string>
-
 #include <unistd.h>
 
 namespace rubble::io

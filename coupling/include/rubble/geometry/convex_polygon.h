@@ -13,7 +13,6 @@
 /// Units: whatever length unit the caller uses (rubble uses metres everywhere inside).
 
 #include <Eigen/Core>
-
 #include <vector>
 
 namespace rubble
@@ -40,8 +39,8 @@ struct Box2
 /// Rigid transform x -> R(angle) x + translation.
 struct RigidTransform
 {
-  double angle = 0.0;              ///< rad, counter-clockwise
-  Vec2 translation{0.0, 0.0};      ///< length unit of the polygon
+  double angle = 0.0;         ///< rad, counter-clockwise
+  Vec2 translation{0.0, 0.0}; ///< length unit of the polygon
 
   Vec2 apply(const Vec2& x) const;
   Mat2 rotation() const;
@@ -98,6 +97,9 @@ private:
 };
 
 /// 2D cross product a.x * b.y - a.y * b.x.
-inline double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+inline double cross(const Vec2& a, const Vec2& b)
+{
+  return a.x() * b.y() - a.y() * b.x();
+}
 
 } // namespace rubble

@@ -30,12 +30,12 @@ namespace rubble
 
 struct Overlap
 {
-  double area = 0.0;               ///< length^2; 0 when the polygons only touch or are apart
-  Vec2 centroid{0.0, 0.0};         ///< centroid of the overlap (see file comment when area == 0)
-  std::vector<Vec2> polygon;       ///< counter-clockwise overlap vertices; empty if area == 0
-  bool has_chord = false;          ///< true when two distinct crossing points exist
-  Vec2 chord_a{0.0, 0.0};          ///< first boundary crossing point
-  Vec2 chord_b{0.0, 0.0};          ///< second boundary crossing point
+  double area = 0.0;         ///< length^2; 0 when the polygons only touch or are apart
+  Vec2 centroid{0.0, 0.0};   ///< centroid of the overlap (see file comment when area == 0)
+  std::vector<Vec2> polygon; ///< counter-clockwise overlap vertices; empty if area == 0
+  bool has_chord = false;    ///< true when two distinct crossing points exist
+  Vec2 chord_a{0.0, 0.0};    ///< first boundary crossing point
+  Vec2 chord_b{0.0, 0.0};    ///< second boundary crossing point
 
   bool overlapping() const noexcept { return area > 0.0; }
   /// Length of the contact chord (0 without chord).

@@ -17,8 +17,8 @@ namespace rubble
 /// One point of a grading curve: the mass fraction of particles finer than `diameter`.
 struct GradingPoint
 {
-  double diameter = 0.0;  ///< m, equivalent diameter
-  double passing = 0.0;   ///< mass fraction in [0, 1]
+  double diameter = 0.0; ///< m, equivalent diameter
+  double passing = 0.0;  ///< mass fraction in [0, 1]
 };
 
 /// Checks a grading curve: at least 2 points, diameters > 0 and increasing, passing
@@ -38,11 +38,11 @@ std::vector<double> sample_diameters(const std::vector<GradingPoint>& grading, i
 /// Shapes of the particle types (defaults follow the paper's angular rockfill).
 struct ShapeDef
 {
-  int n_types = 8;                ///< number of distinct particle types (templates)
-  int edges_min = 5;              ///< fewest edges of a type, >= 3
-  int edges_max = 8;              ///< most edges of a type, >= edges_min
-  double aspect_ratio_min = 1.0;  ///< smallest ellipse aspect ratio (major/minor), >= 1
-  double aspect_ratio_max = 1.6;  ///< largest ellipse aspect ratio, >= aspect_ratio_min
+  int n_types = 8;               ///< number of distinct particle types (templates)
+  int edges_min = 5;             ///< fewest edges of a type, >= 3
+  int edges_max = 8;             ///< most edges of a type, >= edges_min
+  double aspect_ratio_min = 1.0; ///< smallest ellipse aspect ratio (major/minor), >= 1
+  double aspect_ratio_max = 1.6; ///< largest ellipse aspect ratio, >= aspect_ratio_min
   /// Random shift of each vertex's angle, as a fraction of the even angular spacing, in
   /// [0, 1): 0 gives regular angular spacing; below 1 the vertices never swap order.
   double angular_jitter = 0.6;
@@ -59,21 +59,21 @@ std::vector<ConvexPolygon> make_shape_types(const ShapeDef& def, Random& random)
 /// Placement of an assembly in a circular region.
 struct PlacementDef
 {
-  Vec2 centre{0.0, 0.0};       ///< m
+  Vec2 centre{0.0, 0.0}; ///< m
   /// m; 0 means "derive from solid_fraction".
   double region_diameter = 0.0;
   /// Solid area over region area used to size the region when region_diameter == 0.
   double solid_fraction = 0.35;
-  int max_attempts = 20000;    ///< random positions tried per particle before giving up
+  int max_attempts = 20000; ///< random positions tried per particle before giving up
 };
 
 /// The placed assembly.
 struct Assembly
 {
-  std::vector<ConvexPolygon> particles;  ///< world coordinates, largest first
-  std::vector<int> type;                 ///< type template index of each particle
-  double region_diameter = 0.0;          ///< m
-  long attempts = 0;                     ///< positions tried in total
+  std::vector<ConvexPolygon> particles; ///< world coordinates, largest first
+  std::vector<int> type;                ///< type template index of each particle
+  double region_diameter = 0.0;         ///< m
+  long attempts = 0;                    ///< positions tried in total
 };
 
 /// Generates `diameters.size()` particles (types drawn uniformly, random orientation) and

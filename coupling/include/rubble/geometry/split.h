@@ -15,17 +15,17 @@ namespace rubble
 
 enum class SplitStatus
 {
-  split,           ///< two pieces in `left` and `right`
-  misses,          ///< the line does not meet the polygon
-  grazes,          ///< the line only touches it (through a vertex or along an edge)
-  sliver_rejected  ///< a piece would be smaller than the requested area fraction
+  split,          ///< two pieces in `left` and `right`
+  misses,         ///< the line does not meet the polygon
+  grazes,         ///< the line only touches it (through a vertex or along an edge)
+  sliver_rejected ///< a piece would be smaller than the requested area fraction
 };
 
 struct SplitResult
 {
   SplitStatus status = SplitStatus::misses;
-  std::optional<ConvexPolygon> left;   ///< piece on the left of a -> b (status == split)
-  std::optional<ConvexPolygon> right;  ///< piece on the right of a -> b (status == split)
+  std::optional<ConvexPolygon> left;  ///< piece on the left of a -> b (status == split)
+  std::optional<ConvexPolygon> right; ///< piece on the right of a -> b (status == split)
   /// Area of the smaller piece over the parent's area (0 when the line misses or grazes).
   double smaller_area_fraction = 0.0;
 };
