@@ -6,6 +6,7 @@ add_library(rubble_core
   src/geometry/overlap.cc
   src/geometry/split.cc
   src/geometry/particle_generator.cc
+  src/geometry/convex_hull.cc
   src/particle_set.cc
   src/backend_registry.cc
 )

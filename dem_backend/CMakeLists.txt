@@ -3,6 +3,7 @@
 #   box2d/    the Box2D 2.4 adapter, for cross-checks (issue: Box2D backend)
 add_library(rubble_dem
   src/register.cc
+  src/polygon/polygon_engine.cc
 )
 target_include_directories(rubble_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_dem PUBLIC rubble_core PRIVATE box2d::box2d rubble_warnings)

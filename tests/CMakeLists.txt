@@ -7,7 +7,7 @@ function(rubble_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main rubble_warnings)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "RUBBLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
@@ -22,6 +22,7 @@ target_link_libraries(rubble_test_doubles PUBLIC rubble_core PRIVATE rubble_warn
 
 rubble_test(test_interfaces SOURCES interfaces/test_interfaces.cc
             LIBS rubble_test_doubles rubble_coupling)
+add_subdirectory(dem)
 add_subdirectory(scene)
 add_subdirectory(cli)
 

@@ -15,12 +15,11 @@ Simulation::Simulation(SceneDef scene, const BackendRegistry& registry)
 
 void Simulation::check() const
 {
+  // The stage driver (compaction, relaxation, hydrostatic and biaxial loading) is not
+  // written yet: refuse at check time rather than after building everything.
   if (needs_dem())
-  {
-    const auto engines = registry_.dem_engines();
-    if (std::find(engines.begin(), engines.end(), scene_.dem.engine) == engines.end())
-      registry_.make_dem_engine(scene_); // throws the registry's message
-  }
+    throw Error("loading stages are not implemented in this version of rubble",
+                "remove the [[stage]] tables to only generate the assembly", "stage");
   if (needs_crack_solver())
   {
     const auto solvers = registry_.crack_solvers();
@@ -43,20 +42,12 @@ RunReport Simulation::run(const ProgressFn& progress)
     progress("generating particles", 1.0);
 
   // Only what the scene declares is built.
-  std::unique_ptr<DemEngine> dem;
   std::unique_ptr<CrackSolver> crack;
-  if (needs_dem())
-  {
-    dem = registry_.make_dem_engine(scene_);
-    report.dem_built = true;
-  }
   if (needs_crack_solver())
   {
     crack = registry_.make_crack_solver(scene_);
     report.crack_solver_built = true;
   }
-  require(!dem, "loading stages are not implemented in this version of rubble",
-          "remove the [[stage]] tables to only generate the assembly", "stage");
 
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,14 +1,18 @@
 #include "rubble/dem/register.h"
 
+#include "rubble/dem/polygon_engine.h"
+
 #include <box2d/b2_common.h>
 
 namespace rubble::dem
 {
 
-void register_engines(BackendRegistry& /*registry*/)
+void register_engines(BackendRegistry& registry)
 {
-  // The polygon engine and the Box2D adapter register here once they exist. Until then a
-  // scene with loading stages is refused by BackendRegistry with the list of engines.
+  registry.add_dem_engine(
+      "polygon", [](const SceneDef& scene)
+      { return std::make_unique<PolygonEngine>(PolygonEngineDef::from_scene(scene)); });
+  // The Box2D adapter registers here once it exists.
 }
 
 std::string box2d_version()

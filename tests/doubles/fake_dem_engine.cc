@@ -127,6 +127,28 @@ void FakeDemEngine::apply_breakage(const std::vector<BreakageEvent>& events,
   }
 }
 
+DemDiagnostics FakeDemEngine::diagnostics() const
+{
+  DemDiagnostics d;
+  d.cycles = steps_;
+  for (const Slot& s : slots_)
+    if (s.shape)
+    {
+      const double m = density_ * s.shape->area() * thickness_;
+      const double j = density_ * s.shape->polar_moment() * thickness_;
+      d.kinetic_energy += 0.5 * m * s.state.velocity.squaredNorm() +
+                          0.5 * j * s.state.angular_velocity * s.state.angular_velocity;
+    }
+  return d;
+}
+
+void FakeDemEngine::set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity)
+{
+  require(alive(id), "set_velocity: the particle is not alive", "", "FakeDemEngine");
+  slots_[id.index].state.velocity = velocity;
+  slots_[id.index].state.angular_velocity = angular_velocity;
+}
+
 void FakeDemEngine::script_contact(ParticleId a, ParticleId b, const Vec2& point,
                                    const Vec2& force_on_a)
 {

@@ -35,6 +35,10 @@ public:
   void apply_breakage(const std::vector<BreakageEvent>& events,
                       std::vector<ParticleId>& children) override;
   AssemblyStress assembly_stress() const override { return {}; }
+  DemDiagnostics diagnostics() const override;
+  void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) override;
+  void set_friction_coefficient(double mu) override { friction_ = mu; }
+  double friction_coefficient() const { return friction_; }
 
   /// Scripted loads: reported by contact_loads() while both particles are alive.
   void script_contact(ParticleId a, ParticleId b, const Vec2& point, const Vec2& force_on_a);
@@ -61,6 +65,7 @@ private:
   std::vector<std::uint32_t> free_;
   std::vector<Scripted> scripted_;
   std::size_t n_alive_ = 0;
+  double friction_ = 0.0;
   int steps_ = 0;
 };
 

@@ -19,6 +19,7 @@
 #include "rubble/particle_id.h"
 #include "rubble/scene_def.h"
 
+#include <cstdint>
 #include <string_view>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct ParticleDef
   int material = 0;              ///< index into SceneDef::materials
   Vec2 velocity{0.0, 0.0};       ///< m/s, of the centroid
   double angular_velocity = 0.0; ///< rad/s
+  /// A fixed (kinematic) particle has infinite mass: forces do not move it, it moves only
+  /// with the velocity it is given (floors, walls, prescribed boundary particles).
+  bool fixed = false;
 };
 
 /// The state of one particle, as reported after a step.
@@ -63,6 +67,17 @@ struct BreakageEvent
   ParticleId parent;
   ConvexPolygon child_a; ///< world coordinates
   ConvexPolygon child_b; ///< world coordinates
+};
+
+/// Scalar measures of the state of an assembly.
+struct DemDiagnostics
+{
+  std::size_t n_contacts = 0;       ///< particle-particle contacts with overlap
+  double coordination_number = 0.0; ///< 2 contacts / particles (free particles)
+  double kinetic_energy = 0.0;      ///< J, translation and rotation of free particles
+  /// Mean resultant force on free particles over mean contact normal force (0 when static).
+  double unbalanced_force_ratio = 0.0;
+  std::int64_t cycles = 0; ///< time steps taken since construction
 };
 
 /// Average stress of the assembly (Love-Weber, sum of f (x) l over the area), Pa.
@@ -110,6 +125,14 @@ public:
                               std::vector<ParticleId>& children) = 0;
 
   virtual AssemblyStress assembly_stress() const = 0;
+  virtual DemDiagnostics diagnostics() const = 0;
+
+  /// Sets the velocity of a particle (for fixed particles: the velocity they move with).
+  /// @pre alive(id).
+  virtual void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) = 0;
+  /// Changes the Coulomb friction coefficient of every contact (e.g. lowered while
+  /// compacting). @pre the scene declared [effects.friction]; mu >= 0.
+  virtual void set_friction_coefficient(double mu) = 0;
 };
 
 } // namespace rubble

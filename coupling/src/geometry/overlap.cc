@@ -39,15 +39,15 @@ void remove_repeats(std::vector<Vec2>& v, std::vector<unsigned char>& flag, doub
 }
 } // namespace
 
-void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
+void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
 {
   out.area = 0.0;
   out.has_chord = false;
   out.polygon.clear();
-  out.centroid = 0.5 * (p.centroid() + q.centroid());
+  out.centroid = 0.5 * (p.centroid + q.centroid);
 
-  const Box2& bp = p.bounding_box();
-  const Box2& bq = q.bounding_box();
+  const Box2& bp = p.box;
+  const Box2& bq = q.box;
   const double scale = std::max(bp.diagonal(), bq.diagonal());
   const double tol = kOnLineTolerance * scale;
   if (bp.lower.x() > bq.upper.x() + tol || bq.lower.x() > bp.upper.x() + tol ||
@@ -62,19 +62,21 @@ void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
   std::vector<unsigned char>& next_flag = out.scratch_flags;
   subject.clear();
   flag.clear();
-  for (const Vec2& v : p.vertices())
+  for (std::size_t i = 0; i < p.n; ++i)
   {
-    subject.push_back(v - origin);
+    subject.push_back(p.vertices[i] - origin);
     flag.push_back(1);
   }
 
   // Sutherland-Hodgman: clip p by each edge line of q. Points within `tol` of a clip line
   // count as inside, so touching boundaries give a degenerate (zero-area) result, not a gap.
-  const std::size_t m = q.n_vertices();
+  const std::size_t m = q.n;
   for (std::size_t j = 0; j < m && !subject.empty(); ++j)
   {
-    const Vec2 a = q.vertex(j) - origin;
-    const Vec2 edge = q.vertex(j + 1) - q.vertex(j);
+    const Vec2& qj = q.vertices[j];
+    const Vec2& qk = q.vertices[j + 1 == m ? 0 : j + 1];
+    const Vec2 a = qj - origin;
+    const Vec2 edge = qk - qj;
     const double band = tol * edge.norm(); // tolerance on the unnormalised cross product
     next.clear();
     next_flag.clear();

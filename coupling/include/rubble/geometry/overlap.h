@@ -46,8 +46,29 @@ struct Overlap
   std::vector<unsigned char> edge_on_p, scratch_flags;
 };
 
-/// The overlap of `p` and `q`, written into `out` (its buffers are reused).
-void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out);
+/// A borrowed view of a convex polygon's data, for engines that keep vertices in their own
+/// arrays. @pre the vertices form a valid ConvexPolygon (counter-clockwise, strictly convex).
+struct PolygonView
+{
+  const Vec2* vertices = nullptr;
+  std::size_t n = 0;
+  Box2 box;
+  Vec2 centroid{0.0, 0.0};
+};
+
+inline PolygonView view(const ConvexPolygon& p)
+{
+  return {p.vertices().data(), p.n_vertices(), p.bounding_box(), p.centroid()};
+}
+
+/// The overlap of `p` and `q`, written into `out` (its buffers are reused: no allocation
+/// once they have grown to the largest overlap seen).
+void intersect(const PolygonView& p, const PolygonView& q, Overlap& out);
+
+inline void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& out)
+{
+  intersect(view(p), view(q), out);
+}
 
 /// Convenience form that allocates.
 inline Overlap intersect(const ConvexPolygon& p, const ConvexPolygon& q)

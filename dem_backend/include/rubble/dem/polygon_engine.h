@@ -1,0 +1,126 @@
+#pragma once
+/// @file
+/// rubble's own DEM engine for rigid convex polygons (scene name "polygon").
+///
+/// Contact law (per contact between polygons i and j, SI units):
+/// - overlap A (m^2) and contact chord of length L (m) from rubble::intersect;
+/// - normal n perpendicular to the chord, pointing from i to j; equivalent depth
+///   delta = A / L (m), so that for two flat faces pressed together delta is the
+///   interpenetration, and normal force F_n = k_n delta (N), k_n in N/m (Table 2: 2e7).
+///   Without a chord (one polygon inside the other), n is the centroid-to-centroid
+///   direction and delta = sqrt(A);
+/// - the force acts at the centroid of the overlap;
+/// - [effects.friction]: an incremental tangential spring, dF_t = -k_t du_t with du_t the
+///   relative tangential displacement at the contact point in a step, kept per contact
+///   across steps, rotated with the contact's tangent, and capped at mu F_n (Coulomb);
+/// - [effects.viscous_damping]: a normal dashpot c = 2 zeta sqrt(m_eff k_n), never making the
+///   normal force attractive.
+/// Masses: m = density * area * thickness; moments of inertia: density * thickness * J_polar.
+/// Integration: central differences (leapfrog) for translation and rotation, with
+/// dt = time_step_safety * sqrt(m_min / k_n). [effects.local_damping]: Cundall's local
+/// non-viscous damping in vector form, F <- F - alpha |F| v / |v| and
+/// T <- T - alpha |T| sign(omega) (the per-component form would depend on the orientation of
+/// the axes, and a rotated scene would not give rotated results). [effects.gravity]: m g.
+/// Broad phase: a uniform grid rebuilt each step by counting sort (O(N), no allocation once
+/// grown); particles larger than a cell (floors, walls) are tested against all others.
+/// Persistent contacts are a list sorted by pair, merged each step with the new pairs.
+
+#include "rubble/dem_engine.h"
+#include "rubble/geometry/overlap.h"
+#include "rubble/scene_def.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace rubble::dem
+{
+
+/// What the polygon engine is built from.
+struct PolygonEngineDef
+{
+  DemDef dem;
+  EffectsDef effects;
+  std::vector<MaterialDef> materials{MaterialDef{}};
+
+  static PolygonEngineDef from_scene(const SceneDef& scene);
+};
+
+class PolygonEngine final : public DemEngine
+{
+public:
+  /// Throws rubble::Error for invalid parameters (e.g. a time-step safety factor outside
+  /// (0, 1], beyond which central differences are unstable).
+  explicit PolygonEngine(const PolygonEngineDef& def);
+
+  std::string_view name() const override { return "polygon"; }
+  ParticleId add_particle(const ParticleDef& def) override;
+  void remove_particle(ParticleId id) override;
+  bool alive(ParticleId id) const override;
+  std::size_t n_particles() const override { return n_alive_; }
+  void step(int n_cycles) override;
+  double time_step() const override;
+  void contact_loads(std::vector<ContactLoad>& out) const override;
+  void particle_states(std::vector<ParticleState>& out) const override;
+  ConvexPolygon shape(ParticleId id) const override;
+  void apply_breakage(const std::vector<BreakageEvent>& events,
+                      std::vector<ParticleId>& children) override;
+  AssemblyStress assembly_stress() const override;
+  DemDiagnostics diagnostics() const override;
+  void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) override;
+  void set_friction_coefficient(double mu) override;
+
+  /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
+  double mass(ParticleId id) const;
+  double moment_of_inertia(ParticleId id) const;
+  /// Critical time step sqrt(m_min / k_n) over the free particles, s.
+  double critical_time_step() const;
+
+private:
+  struct Contact
+  {
+    std::uint64_t key = 0;           ///< (i << 32) | j with i < j, slot indices
+    Vec2 tangential_force{0.0, 0.0}; ///< N, on j, kept across steps
+    Vec2 normal{0.0, 0.0};           ///< from i to j
+    Vec2 point{0.0, 0.0};            ///< m
+    double normal_force = 0.0;       ///< N, >= 0
+    bool touching = false;           ///< overlap > 0 this step
+  };
+
+  std::uint32_t slot_of(ParticleId id) const;
+  void update_world_geometry();
+  void find_candidate_pairs();
+  void compute_contact_forces();
+  void integrate();
+  void refresh_time_step();
+  PolygonView world_view(std::uint32_t i) const;
+
+  PolygonEngineDef def_;
+  double friction_ = 0.0; ///< mu, 0 without [effects.friction]
+  double dt_ = 0.0;
+
+  // Per slot (data-oriented arrays; a free slot has alive_ == 0).
+  std::vector<std::uint32_t> generation_;
+  std::vector<unsigned char> alive_, fixed_;
+  std::vector<int> material_;
+  std::vector<Vec2> position_, velocity_, force_;
+  std::vector<double> angle_, angular_velocity_, torque_;
+  std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;
+  std::vector<double> area_, polar_; ///< m^2, m^4 of the shape
+  std::vector<std::uint32_t> vertex_begin_, vertex_count_;
+  std::vector<Vec2> local_vertices_; ///< body frame, centroid at origin
+  std::vector<Vec2> world_vertices_; ///< same layout, updated each step
+  std::vector<Box2> box_;
+  std::vector<std::uint32_t> free_slots_;
+  std::size_t n_alive_ = 0;
+  std::int64_t cycles_ = 0;
+
+  // Broad phase scratch (kept to avoid allocation).
+  std::vector<std::uint32_t> small_, large_, cell_start_, cell_items_, cell_of_;
+  std::vector<std::uint64_t> pairs_;
+
+  // Contacts of this step (sorted by key) and of the previous step.
+  std::vector<Contact> contacts_, previous_;
+  Overlap overlap_;
+};
+
+} // namespace rubble::dem

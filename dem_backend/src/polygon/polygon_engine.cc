@@ -1,0 +1,610 @@
+#include "rubble/dem/polygon_engine.h"
+
+#include "rubble/error.h"
+#include "rubble/geometry/convex_hull.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rubble::dem
+{
+namespace
+{
+constexpr const char* kWhere = "dem (polygon engine)";
+
+inline std::uint64_t pair_key(std::uint32_t i, std::uint32_t j)
+{
+  return (static_cast<std::uint64_t>(i) << 32) | j;
+}
+inline Vec2 perp(const Vec2& v)
+{
+  return Vec2(-v.y(), v.x());
+}
+inline double sign(double x)
+{
+  return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
+}
+} // namespace
+
+PolygonEngineDef PolygonEngineDef::from_scene(const SceneDef& scene)
+{
+  return PolygonEngineDef{scene.dem, scene.effects, scene.materials};
+}
+
+PolygonEngine::PolygonEngine(const PolygonEngineDef& def) : def_(def)
+{
+  const DemDef& d = def_.dem;
+  if (!(d.time_step_safety > 0.0 && d.time_step_safety <= 1.0))
+    throw Error("the time-step safety factor " + std::to_string(d.time_step_safety) +
+                    " is beyond the stability limit of the explicit scheme (it must be in "
+                    "(0, 1]: the step is safety x sqrt(m_min / k_n))",
+                "use dem.time_step_safety = 0.2 (the default) or smaller", kWhere);
+  require(d.normal_stiffness > 0.0, "the normal stiffness must be positive",
+          "set dem.normal_stiffness_n_m, e.g. 2e7 (Table 2)", kWhere);
+  require(d.tangential_stiffness >= 0.0, "the tangential stiffness must not be negative",
+          "set dem.tangential_stiffness_n_m, e.g. 2e7 (Table 2)", kWhere);
+  require(d.thickness > 0.0, "the thickness must be positive", "set dem.thickness_m", kWhere);
+  require(!def_.materials.empty(), "no material is defined", "add a [[material]]", kWhere);
+  if (def_.effects.friction)
+    set_friction_coefficient(def_.effects.friction->coefficient);
+}
+
+// ---------------------------------------------------------------------------------------
+// Particles
+
+ParticleId PolygonEngine::add_particle(const ParticleDef& def)
+{
+  require(def.material >= 0 && def.material < static_cast<int>(def_.materials.size()),
+          "particle material index " + std::to_string(def.material) + " is not defined", "",
+          kWhere);
+  std::uint32_t i;
+  if (!free_slots_.empty())
+  {
+    // Reuse the lowest free slot (deterministic), with a new generation.
+    const auto lowest = std::min_element(free_slots_.begin(), free_slots_.end());
+    i = *lowest;
+    *lowest = free_slots_.back();
+    free_slots_.pop_back();
+  }
+  else
+  {
+    i = static_cast<std::uint32_t>(alive_.size());
+    generation_.push_back(0);
+    alive_.push_back(0);
+    fixed_.push_back(0);
+    material_.push_back(0);
+    position_.emplace_back(0.0, 0.0);
+    velocity_.emplace_back(0.0, 0.0);
+    force_.emplace_back(0.0, 0.0);
+    angle_.push_back(0.0);
+    angular_velocity_.push_back(0.0);
+    torque_.push_back(0.0);
+    mass_.push_back(0.0);
+    inv_mass_.push_back(0.0);
+    inertia_.push_back(0.0);
+    inv_inertia_.push_back(0.0);
+    area_.push_back(0.0);
+    polar_.push_back(0.0);
+    vertex_begin_.push_back(0);
+    vertex_count_.push_back(0);
+    box_.emplace_back();
+  }
+  const MaterialDef& m = def_.materials[static_cast<std::size_t>(def.material)];
+  const ConvexPolygon& s = def.shape;
+  alive_[i] = 1;
+  fixed_[i] = def.fixed ? 1 : 0;
+  material_[i] = def.material;
+  position_[i] = s.centroid();
+  velocity_[i] = def.velocity;
+  force_[i].setZero();
+  angle_[i] = 0.0;
+  angular_velocity_[i] = def.angular_velocity;
+  torque_[i] = 0.0;
+  area_[i] = s.area();
+  polar_[i] = s.polar_moment();
+  mass_[i] = m.density * s.area() * def_.dem.thickness;
+  inertia_[i] = m.density * s.polar_moment() * def_.dem.thickness;
+  inv_mass_[i] = def.fixed ? 0.0 : 1.0 / mass_[i];
+  inv_inertia_[i] = def.fixed ? 0.0 : 1.0 / inertia_[i];
+  // Vertices: appended to the pools; the range of a removed particle is garbage until the
+  // pools are compacted (see remove_particle).
+  vertex_begin_[i] = static_cast<std::uint32_t>(local_vertices_.size());
+  vertex_count_[i] = static_cast<std::uint32_t>(s.n_vertices());
+  for (const Vec2& v : s.vertices())
+  {
+    local_vertices_.push_back(v - s.centroid());
+    world_vertices_.push_back(v);
+  }
+  box_[i] = s.bounding_box();
+  ++n_alive_;
+  refresh_time_step();
+  return ParticleId{i, generation_[i]};
+}
+
+std::uint32_t PolygonEngine::slot_of(ParticleId id) const
+{
+  require(alive(id),
+          "particle " + std::to_string(id.index) + "." + std::to_string(id.generation) +
+              " does not exist (removed or never added)",
+          "use the ids returned by add_particle or apply_breakage", kWhere);
+  return id.index;
+}
+
+void PolygonEngine::remove_particle(ParticleId id)
+{
+  const std::uint32_t i = slot_of(id);
+  alive_[i] = 0;
+  ++generation_[i];
+  free_slots_.push_back(i);
+  --n_alive_;
+  // Compact the vertex pools when more than half of them is garbage.
+  std::size_t live = 0;
+  for (std::uint32_t k = 0; k < alive_.size(); ++k)
+    if (alive_[k])
+      live += vertex_count_[k];
+  if (2 * live < local_vertices_.size())
+  {
+    std::vector<Vec2> local, world;
+    local.reserve(2 * live);
+    world.reserve(2 * live);
+    for (std::uint32_t k = 0; k < alive_.size(); ++k)
+    {
+      if (!alive_[k])
+        continue;
+      const std::uint32_t b = vertex_begin_[k];
+      vertex_begin_[k] = static_cast<std::uint32_t>(local.size());
+      for (std::uint32_t v = 0; v < vertex_count_[k]; ++v)
+      {
+        local.push_back(local_vertices_[b + v]);
+        world.push_back(world_vertices_[b + v]);
+      }
+    }
+    local_vertices_.swap(local);
+    world_vertices_.swap(world);
+  }
+  refresh_time_step();
+}
+
+bool PolygonEngine::alive(ParticleId id) const
+{
+  return id.index < alive_.size() && alive_[id.index] && generation_[id.index] == id.generation;
+}
+
+void PolygonEngine::refresh_time_step()
+{
+  const double tc = critical_time_step();
+  dt_ = tc > 0.0 ? def_.dem.time_step_safety * tc : 0.0;
+}
+
+double PolygonEngine::critical_time_step() const
+{
+  double m_min = 0.0;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i] && (m_min == 0.0 || mass_[i] < m_min))
+      m_min = mass_[i];
+  return m_min > 0.0 ? std::sqrt(m_min / def_.dem.normal_stiffness) : 0.0;
+}
+
+double PolygonEngine::time_step() const
+{
+  return dt_;
+}
+
+double PolygonEngine::mass(ParticleId id) const
+{
+  return mass_[slot_of(id)];
+}
+double PolygonEngine::moment_of_inertia(ParticleId id) const
+{
+  return inertia_[slot_of(id)];
+}
+
+void PolygonEngine::set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity)
+{
+  const std::uint32_t i = slot_of(id);
+  velocity_[i] = velocity;
+  angular_velocity_[i] = angular_velocity;
+}
+
+void PolygonEngine::set_friction_coefficient(double mu)
+{
+  require(def_.effects.friction.has_value(),
+          "friction is changed, but the scene does not declare [effects.friction]",
+          "declare [effects.friction] in the scene", kWhere);
+  require(mu >= 0.0 && std::isfinite(mu), "the friction coefficient must be >= 0", "", kWhere);
+  friction_ = mu;
+}
+
+ConvexPolygon PolygonEngine::shape(ParticleId id) const
+{
+  const std::uint32_t i = slot_of(id);
+  const RigidTransform t{angle_[i], position_[i]};
+  std::vector<Vec2> v(vertex_count_[i]);
+  for (std::uint32_t k = 0; k < vertex_count_[i]; ++k)
+    v[k] = t.apply(local_vertices_[vertex_begin_[i] + k]);
+  return ConvexPolygon(std::move(v));
+}
+
+// ---------------------------------------------------------------------------------------
+// One time step: geometry, broad phase, contact forces, integration.
+
+void PolygonEngine::step(int n_cycles)
+{
+  require(n_cycles >= 0, "step: negative number of cycles", "", kWhere);
+  for (int k = 0; k < n_cycles; ++k)
+  {
+    update_world_geometry();
+    find_candidate_pairs();
+    compute_contact_forces();
+    integrate();
+    ++cycles_;
+  }
+}
+
+void PolygonEngine::update_world_geometry()
+{
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  {
+    if (!alive_[i])
+      continue;
+    const double c = std::cos(angle_[i]), s = std::sin(angle_[i]);
+    const Vec2 x = position_[i];
+    Box2 b{Vec2::Constant(1e300), Vec2::Constant(-1e300)};
+    const std::uint32_t begin = vertex_begin_[i], end = begin + vertex_count_[i];
+    for (std::uint32_t v = begin; v < end; ++v)
+    {
+      const Vec2& p = local_vertices_[v];
+      const Vec2 w(c * p.x() - s * p.y() + x.x(), s * p.x() + c * p.y() + x.y());
+      world_vertices_[v] = w;
+      b.lower = b.lower.cwiseMin(w);
+      b.upper = b.upper.cwiseMax(w);
+    }
+    box_[i] = b;
+  }
+}
+
+PolygonView PolygonEngine::world_view(std::uint32_t i) const
+{
+  return PolygonView{world_vertices_.data() + vertex_begin_[i], vertex_count_[i], box_[i],
+                     position_[i]};
+}
+
+void PolygonEngine::find_candidate_pairs()
+{
+  pairs_.clear();
+  small_.clear();
+  large_.clear();
+  // Cell size: the largest extent of a free particle. Larger particles (floors, walls) are
+  // tested against every particle instead of going into the grid.
+  double h = 0.0;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i])
+      h = std::max(h, box_[i].extent().maxCoeff());
+  if (h == 0.0)
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i])
+        h = std::max(h, box_[i].extent().maxCoeff());
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i])
+      (box_[i].extent().maxCoeff() > h ? large_ : small_).push_back(i);
+
+  if (!small_.empty())
+  {
+    Vec2 lo = Vec2::Constant(1e300), hi = Vec2::Constant(-1e300);
+    for (std::uint32_t i : small_)
+    {
+      const Vec2 c = 0.5 * (box_[i].lower + box_[i].upper);
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    // Keep the grid at most ~4 cells per particle, however spread out the particles are.
+    long nx = static_cast<long>((hi.x() - lo.x()) / h) + 1;
+    long ny = static_cast<long>((hi.y() - lo.y()) / h) + 1;
+    const long max_cells = 4 * static_cast<long>(small_.size()) + 16;
+    if (nx * ny > max_cells)
+    {
+      h *= std::sqrt(static_cast<double>(nx * ny) / static_cast<double>(max_cells));
+      nx = static_cast<long>((hi.x() - lo.x()) / h) + 1;
+      ny = static_cast<long>((hi.y() - lo.y()) / h) + 1;
+    }
+    const std::size_t n_cells = static_cast<std::size_t>(nx * ny);
+    cell_start_.assign(n_cells + 1, 0);
+    cell_of_.resize(small_.size());
+    cell_items_.resize(small_.size());
+    for (std::size_t k = 0; k < small_.size(); ++k)
+    {
+      const Box2& b = box_[small_[k]];
+      const Vec2 c = 0.5 * (b.lower + b.upper);
+      const long cx = std::min(nx - 1, static_cast<long>((c.x() - lo.x()) / h));
+      const long cy = std::min(ny - 1, static_cast<long>((c.y() - lo.y()) / h));
+      cell_of_[k] = static_cast<std::uint32_t>(cy * nx + cx);
+      ++cell_start_[cell_of_[k] + 1];
+    }
+    for (std::size_t c = 0; c < n_cells; ++c)
+      cell_start_[c + 1] += cell_start_[c];
+    // Counting sort; cell_start_ is shifted back by one cell while filling.
+    for (std::size_t k = 0; k < small_.size(); ++k)
+      cell_items_[cell_start_[cell_of_[k]]++] = small_[k];
+    for (std::size_t c = n_cells; c > 0; --c)
+      cell_start_[c] = cell_start_[c - 1];
+    cell_start_[0] = 0;
+
+    for (std::size_t k = 0; k < small_.size(); ++k)
+    {
+      const std::uint32_t i = small_[k];
+      const long cx = cell_of_[k] % nx, cy = cell_of_[k] / nx;
+      for (long y = std::max(0L, cy - 1); y <= std::min(ny - 1, cy + 1); ++y)
+        for (long x = std::max(0L, cx - 1); x <= std::min(nx - 1, cx + 1); ++x)
+        {
+          const std::size_t c = static_cast<std::size_t>(y * nx + x);
+          for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q)
+          {
+            const std::uint32_t j = cell_items_[q];
+            if (j > i && !(fixed_[i] && fixed_[j]) && box_[i].overlaps(box_[j]))
+              pairs_.push_back(pair_key(i, j));
+          }
+        }
+    }
+  }
+  for (std::uint32_t l : large_)
+    for (std::uint32_t j = 0; j < alive_.size(); ++j)
+    {
+      if (!alive_[j] || j == l || (fixed_[l] && fixed_[j]))
+        continue;
+      const bool j_large = box_[j].extent().maxCoeff() > h;
+      if (j_large && j < l)
+        continue; // that pair is found from j
+      if (box_[l].overlaps(box_[j]))
+        pairs_.push_back(pair_key(std::min(l, j), std::max(l, j)));
+    }
+  std::sort(pairs_.begin(), pairs_.end());
+}
+
+void PolygonEngine::compute_contact_forces()
+{
+  const double kn = def_.dem.normal_stiffness, kt = def_.dem.tangential_stiffness;
+  const bool viscous = def_.effects.viscous_damping.has_value();
+  const double zeta = viscous ? def_.effects.viscous_damping->ratio : 0.0;
+  const bool tangential = friction_ > 0.0 && kt > 0.0;
+
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  {
+    force_[i].setZero();
+    torque_[i] = 0.0;
+  }
+  if (def_.effects.gravity)
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i])
+        force_[i] = mass_[i] * def_.effects.gravity->acceleration;
+
+  previous_.swap(contacts_);
+  contacts_.clear();
+  std::size_t p = 0;
+  for (const std::uint64_t key : pairs_)
+  {
+    const std::uint32_t i = static_cast<std::uint32_t>(key >> 32);
+    const std::uint32_t j = static_cast<std::uint32_t>(key & 0xffffffffu);
+    intersect(world_view(i), world_view(j), overlap_);
+    if (!overlap_.overlapping())
+      continue;
+
+    Contact c;
+    c.key = key;
+    double depth;
+    if (overlap_.has_chord)
+    {
+      const Vec2 chord = overlap_.chord_b - overlap_.chord_a;
+      const double length = chord.norm();
+      c.normal = perp(chord) / length;
+      depth = overlap_.area / length;
+    }
+    else
+    {
+      const Vec2 d = position_[j] - position_[i];
+      c.normal = d.norm() > 0.0 ? Vec2(d / d.norm()) : Vec2(0.0, 1.0);
+      depth = std::sqrt(overlap_.area);
+    }
+    if (c.normal.dot(position_[j] - position_[i]) < 0.0)
+      c.normal = -c.normal;
+    c.point = overlap_.centroid;
+
+    const Vec2 ri = c.point - position_[i], rj = c.point - position_[j];
+    const Vec2 v_rel = (velocity_[j] + angular_velocity_[j] * perp(rj)) -
+                       (velocity_[i] + angular_velocity_[i] * perp(ri));
+    double fn = kn * depth;
+    if (viscous)
+    {
+      const double mi = fixed_[i] ? 0.0 : mass_[i], mj = fixed_[j] ? 0.0 : mass_[j];
+      const double m_eff = (mi > 0.0 && mj > 0.0) ? mi * mj / (mi + mj) : std::max(mi, mj);
+      fn = std::max(0.0, fn - 2.0 * zeta * std::sqrt(m_eff * kn) * v_rel.dot(c.normal));
+    }
+    c.normal_force = fn;
+
+    if (tangential)
+    {
+      while (p < previous_.size() && previous_[p].key < key)
+        ++p;
+      Vec2 ft = Vec2::Zero();
+      if (p < previous_.size() && previous_[p].key == key)
+      {
+        // Rotate the stored spring into the current tangent plane, keeping its magnitude.
+        const Vec2 old = previous_[p].tangential_force;
+        ft = old - old.dot(c.normal) * c.normal;
+        const double n_old = old.norm(), n_new = ft.norm();
+        if (n_new > 0.0)
+          ft *= n_old / n_new;
+      }
+      const Vec2 du = (v_rel - v_rel.dot(c.normal) * c.normal) * dt_;
+      ft -= kt * du;
+      const double limit = friction_ * fn;
+      const double f = ft.norm();
+      if (f > limit)
+        ft *= limit / f;
+      c.tangential_force = ft;
+    }
+
+    const Vec2 f = fn * c.normal + c.tangential_force; // on j
+    force_[j] += f;
+    force_[i] -= f;
+    torque_[j] += cross(rj, f);
+    torque_[i] -= cross(ri, f);
+    c.touching = true;
+    contacts_.push_back(c);
+  }
+}
+
+void PolygonEngine::integrate()
+{
+  const double alpha = def_.effects.local_damping ? def_.effects.local_damping->coefficient : 0.0;
+  const double dt = dt_;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  {
+    if (!alive_[i])
+      continue;
+    if (!fixed_[i])
+    {
+      Vec2 f = force_[i];
+      double t = torque_[i];
+      if (alpha > 0.0)
+      {
+        // Cundall's local damping: oppose the motion with a fraction of the force. In vector
+        // form (along the velocity, not per x/y component), so that results do not depend
+        // on the orientation of the axes.
+        const double speed = velocity_[i].norm();
+        if (speed > 0.0)
+          f -= alpha * f.norm() / speed * velocity_[i];
+        t -= alpha * std::abs(t) * sign(angular_velocity_[i]);
+      }
+      velocity_[i] += f * (inv_mass_[i] * dt);
+      angular_velocity_[i] += t * inv_inertia_[i] * dt;
+    }
+    position_[i] += velocity_[i] * dt;
+    angle_[i] += angular_velocity_[i] * dt;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Reports
+
+void PolygonEngine::contact_loads(std::vector<ContactLoad>& out) const
+{
+  const std::size_t first = out.size();
+  for (const Contact& c : contacts_)
+  {
+    const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
+    const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
+    const ParticleId a{i, generation_[i]}, b{j, generation_[j]};
+    const Vec2 f = c.normal_force * c.normal + c.tangential_force;
+    out.push_back({a, b, c.point, -f});
+    out.push_back({b, a, c.point, f});
+  }
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const ContactLoad& x, const ContactLoad& y)
+                   { return x.particle < y.particle; });
+}
+
+void PolygonEngine::particle_states(std::vector<ParticleState>& out) const
+{
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i])
+    {
+      ParticleState s;
+      s.id = ParticleId{i, generation_[i]};
+      s.position = position_[i];
+      s.angle = angle_[i];
+      s.velocity = velocity_[i];
+      s.angular_velocity = angular_velocity_[i];
+      s.material = material_[i];
+      out.push_back(s);
+    }
+}
+
+void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
+                                   std::vector<ParticleId>& children)
+{
+  // Reason: the children come from rubble::split, whose areas add up to 1e-12; 1e-9 leaves
+  // room for a caller that transformed them to world coordinates.
+  constexpr double kAreaMismatch = 1e-9;
+  for (const BreakageEvent& e : events)
+  {
+    const std::uint32_t p = slot_of(e.parent);
+    const double parent_area = area_[p];
+    require(std::abs(e.child_a.area() + e.child_b.area() - parent_area) <=
+                kAreaMismatch * parent_area,
+            "a breakage event's children do not add up to the parent's area",
+            "make the children with rubble::split of the parent's current shape", kWhere);
+    const Vec2 x = position_[p], v = velocity_[p];
+    const double w = angular_velocity_[p];
+    const int material = material_[p];
+    const bool fixed = fixed_[p] != 0;
+    remove_particle(e.parent);
+    for (const ConvexPolygon* child : {&e.child_a, &e.child_b})
+    {
+      // The parent's rigid-body velocity field at the child's centroid.
+      const Vec2 r = child->centroid() - x;
+      children.push_back(add_particle(ParticleDef{*child, material, v + w * perp(r), w, fixed}));
+    }
+  }
+}
+
+AssemblyStress PolygonEngine::assembly_stress() const
+{
+  // sigma = -(1/A) sum over free particles p and their contacts c of (x_c - x_p) (x) f_c,
+  // compression positive; A = area of the convex envelope of the free particles.
+  Mat2 sum = Mat2::Zero();
+  for (const Contact& c : contacts_)
+  {
+    const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
+    const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
+    const Vec2 f = c.normal_force * c.normal + c.tangential_force; // on j
+    if (!fixed_[j])
+      sum += (c.point - position_[j]) * f.transpose();
+    if (!fixed_[i])
+      sum -= (c.point - position_[i]) * f.transpose();
+  }
+  std::vector<Vec2> points;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i])
+      for (std::uint32_t v = 0; v < vertex_count_[i]; ++v)
+        points.push_back(world_vertices_[vertex_begin_[i] + v]);
+  std::vector<std::size_t> hull, order;
+  convex_hull(points, hull, order);
+  const double area = hull_area(points, hull);
+  AssemblyStress s;
+  if (area <= 0.0)
+    return s;
+  s.tensor = -0.5 * (sum + sum.transpose()) / (area * def_.dem.thickness);
+  const double m = 0.5 * s.tensor.trace();
+  const double r = std::sqrt(0.25 * std::pow(s.tensor(0, 0) - s.tensor(1, 1), 2) +
+                             s.tensor(0, 1) * s.tensor(0, 1));
+  s.sigma_1 = m + r;
+  s.sigma_2 = m - r;
+  return s;
+}
+
+DemDiagnostics PolygonEngine::diagnostics() const
+{
+  DemDiagnostics d;
+  d.cycles = cycles_;
+  d.n_contacts = contacts_.size();
+  std::size_t n_free = 0;
+  double resultant = 0.0;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i])
+    {
+      ++n_free;
+      d.kinetic_energy += 0.5 * mass_[i] * velocity_[i].squaredNorm() +
+                          0.5 * inertia_[i] * angular_velocity_[i] * angular_velocity_[i];
+      resultant += force_[i].norm();
+    }
+  double contact = 0.0;
+  for (const Contact& c : contacts_)
+    contact += c.normal_force;
+  if (n_free > 0)
+    d.coordination_number = 2.0 * static_cast<double>(contacts_.size()) / n_free;
+  if (contact > 0.0 && n_free > 0)
+    d.unbalanced_force_ratio = (resultant / n_free) / (contact / contacts_.size());
+  return d;
+}
+
+} // namespace rubble::dem

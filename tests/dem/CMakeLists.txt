@@ -1,0 +1,1 @@
+rubble_test(test_polygon_engine SOURCES test_polygon_engine.cc LIBS rubble_dem)

@@ -1,0 +1,298 @@
+// The polygon DEM engine against hand calculations and mechanics: the contact law, energy
+// conservation, static equilibrium, Coulomb sliding, invariance under rotation, the broad
+// phase against brute force, and the interface contract.
+#include "interfaces/dem_engine_contract.h"
+#include "rubble/dem/polygon_engine.h"
+#include "rubble/error.h"
+#include "rubble/geometry/overlap.h"
+#include "rubble/geometry/particle_generator.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+using namespace rubble;
+using rubble::dem::PolygonEngine;
+using rubble::dem::PolygonEngineDef;
+using rubble::testing::square;
+
+namespace
+{
+constexpr double kPi = 3.14159265358979323846;
+
+PolygonEngineDef plain(double safety = 0.2)
+{
+  PolygonEngineDef d;
+  d.dem.time_step_safety = safety;
+  return d;
+}
+
+/// Sum of the contact forces on `id`.
+Vec2 contact_force_on(const DemEngine& e, ParticleId id, ParticleId partner = {})
+{
+  std::vector<ContactLoad> loads;
+  e.contact_loads(loads);
+  Vec2 f = Vec2::Zero();
+  for (const ContactLoad& l : loads)
+    if (l.particle == id && (!partner.valid() || l.partner == partner))
+      f += l.force;
+  return f;
+}
+
+/// A floor: a wide fixed rectangle whose top is at y = 0.
+ParticleDef floor_def()
+{
+  return ParticleDef{ConvexPolygon({{-5, -1}, {5, -1}, {5, 0}, {-5, 0}}), 0, {0, 0}, 0, true};
+}
+} // namespace
+
+TEST(PolygonEngine, HonoursTheDemEngineContract)
+{
+  PolygonEngine engine(plain());
+  rubble::testing::check_dem_engine_contract(engine);
+}
+
+TEST(PolygonEngine, TwoParticleContactMatchesTheHandCalculation)
+{
+  // Two 0.1 m squares, faces parallel, overlapping by 2 mm in x over their whole height:
+  // overlap 0.002 x 0.1, chord = the 0.1 m vertical segment, depth = A / L = 2 mm,
+  // F = k_n * 2 mm = 4e4 N along +x on the right square, at the overlap centroid (0.099, 0.05).
+  PolygonEngine e(plain());
+  const ParticleId a = e.add_particle({square(0.0, 0.0, 0.1), 0, {0, 0}, 0});
+  const ParticleId b = e.add_particle({square(0.098, 0.0, 0.1), 0, {0, 0}, 0});
+  e.step(1);
+  std::vector<ContactLoad> loads;
+  e.contact_loads(loads);
+  ASSERT_EQ(loads.size(), 2u);
+  const double expected = 2e7 * 0.002;
+  // Reason: the overlap is computed from coordinates of order 0.1 m; rounding only.
+  constexpr double kForceTolerance = 1e-6; // relative
+  for (const ContactLoad& l : loads)
+  {
+    const double s = l.particle == b ? 1.0 : -1.0;
+    EXPECT_NEAR(l.force.x(), s * expected, kForceTolerance * expected);
+    EXPECT_NEAR(l.force.y(), 0.0, kForceTolerance * expected);
+    EXPECT_NEAR(l.point.x(), 0.099, 1e-12);
+    EXPECT_NEAR(l.point.y(), 0.05, 1e-12);
+  }
+  (void)a;
+}
+
+TEST(PolygonEngine, UndampedCollisionConservesEnergy)
+{
+  // Head-on collision of two squares, face to face, no friction, no damping. For flat faces
+  // the depth A / L is the interpenetration, so the contact is a linear spring and kinetic
+  // energy after separation must equal the energy before.
+  PolygonEngine e(plain(0.05));
+  const ParticleId a = e.add_particle({square(0.0, 0.0, 0.1), 0, {1.0, 0.0}, 0});
+  const ParticleId b = e.add_particle({square(0.12, 0.0, 0.1), 0, {-1.0, 0.0}, 0});
+  const double before = e.diagnostics().kinetic_energy;
+  // Contact lasts about pi sqrt(m_eff / k) = 0.016 s; run 0.1 s.
+  e.step(static_cast<int>(0.1 / e.time_step()));
+  ASSERT_EQ(e.diagnostics().n_contacts, 0u) << "the particles must have separated";
+  const double after = e.diagnostics().kinetic_energy;
+  // Reason: leapfrog is symplectic, but a contact starts and ends within a step, which costs
+  // O(omega dt) of the energy; omega dt = 0.07 here, and we allow 1 %.
+  constexpr double kEnergyTolerance = 1e-2;
+  EXPECT_NEAR(after / before, 1.0, kEnergyTolerance);
+  std::vector<ParticleState> s;
+  e.particle_states(s);
+  EXPECT_LT(s[0].velocity.x(), 0.0) << "a must bounce back";
+  EXPECT_GT(s[1].velocity.x(), 0.0) << "b must bounce back";
+  EXPECT_NEAR(s[0].velocity.x() + s[1].velocity.x(), 0.0, 1e-12) << "momentum is conserved";
+  (void)a;
+  (void)b;
+}
+
+TEST(PolygonEngine, ParticleRestingOnAnotherCarriesItsWeight)
+{
+  PolygonEngineDef d = plain();
+  d.effects.gravity = GravityDef{};
+  d.effects.local_damping = LocalDampingDef{0.7};
+  PolygonEngine e(d);
+  const ParticleId f = e.add_particle(floor_def());
+  const ParticleId lower = e.add_particle({square(-0.05, 0.0, 0.1), 0, {0, 0}, 0});
+  const ParticleId upper = e.add_particle({square(-0.04, 0.1, 0.08), 0, {0, 0}, 0});
+  e.step(static_cast<int>(1.0 / e.time_step())); // 1 s
+  const double g = 9.81;
+  const double w_upper = e.mass(upper) * g, w_lower = e.mass(lower) * g;
+  // Reason: after 1 s of damped settling the unbalanced force is below 1e-6 of the weight.
+  constexpr double kStatic = 1e-4; // relative
+  const Vec2 on_upper = contact_force_on(e, upper, lower);
+  EXPECT_NEAR(on_upper.y(), w_upper, kStatic * w_upper);
+  EXPECT_NEAR(on_upper.x(), 0.0, kStatic * w_upper);
+  const Vec2 floor_on_lower = contact_force_on(e, lower, f);
+  EXPECT_NEAR(floor_on_lower.y(), w_upper + w_lower, kStatic * (w_upper + w_lower));
+  EXPECT_LT(e.diagnostics().unbalanced_force_ratio, 1e-4);
+}
+
+namespace
+{
+/// Displacement of a square block after `time` on a floor inclined at `theta` (gravity is
+/// tilted instead of the floor), with friction `mu`. With `damped`, Cundall's local damping
+/// removes the dynamic overshoot of the suddenly loaded tangential spring (which would
+/// otherwise make a block slip below the static limit, as a real suddenly loaded one does).
+double slide(double theta, double mu, double time, bool damped)
+{
+  PolygonEngineDef d = plain(0.1);
+  if (damped)
+    d.effects.local_damping = LocalDampingDef{0.7};
+  d.effects.gravity = GravityDef{Vec2(9.81 * std::sin(theta), -9.81 * std::cos(theta))};
+  d.effects.friction = FrictionDef{mu};
+  d.effects.viscous_damping = ViscousDampingDef{0.7}; // settles the normal bounce only
+  PolygonEngine e(d);
+  e.add_particle(floor_def());
+  // Start in normal equilibrium: depth = m g cos(theta) / k_n.
+  const double side = 0.1;
+  const double m = 2500.0 * side * side;
+  const double depth = m * 9.81 * std::cos(theta) / 2e7;
+  const ParticleId block = e.add_particle({square(0.0, -depth, side), 0, {0, 0}, 0});
+  const double x0 = e.shape(block).centroid().x();
+  e.step(static_cast<int>(time / e.time_step()));
+  return e.shape(block).centroid().x() - x0;
+}
+} // namespace
+
+TEST(PolygonEngine, BlockOnAnInclineSlidesIfAndOnlyIfTanThetaExceedsMu)
+{
+  const double mu = 0.5, t = 0.3;
+  // Static criterion, just below and just above the limit. Sticking: only the elastic
+  // tangential spring gives, m g sin(theta) / k_t ~ 5e-6 m.
+  EXPECT_LT(std::abs(slide(std::atan(mu) - 0.02, mu, t, true)), 1e-4);
+  EXPECT_GT(slide(std::atan(mu) + 0.02, mu, t, true), 1e-3);
+  // Sliding without damping: x = 0.5 g (sin theta - mu cos theta) t^2.
+  const double theta = std::atan(mu) + 0.15;
+  const double expected = 0.5 * 9.81 * (std::sin(theta) - mu * std::cos(theta)) * t * t;
+  const double moved = slide(theta, mu, t, false);
+  // Reason: the tangential spring takes a few steps to reach the Coulomb limit, and the
+  // block's corners dig in by the depth: a few % of the distance.
+  constexpr double kSlideTolerance = 0.05;
+  EXPECT_NEAR(moved, expected, kSlideTolerance * expected);
+}
+
+namespace
+{
+/// A small random assembly falling onto a floor under gravity, the whole scene (particles,
+/// velocities, floor, gravity) rotated by `phi` about the origin.
+PolygonEngine falling_assembly(double phi)
+{
+  const RigidTransform rot{phi, {0, 0}};
+  PolygonEngineDef d = plain();
+  d.effects.friction = FrictionDef{0.5};
+  d.effects.viscous_damping = ViscousDampingDef{0.1};
+  d.effects.local_damping = LocalDampingDef{0.3};
+  d.effects.gravity = GravityDef{rot.rotation() * Vec2(0.0, -9.81)};
+  PolygonEngine e(d);
+  e.add_particle({floor_def().shape.transformed(rot), 0, {0, 0}, 0, true});
+  Random r(5);
+  const auto types = make_shape_types(ShapeDef{}, r);
+  const auto diameters = sample_diameters({{0.035, 0.0}, {0.057, 1.0}}, 40, r);
+  PlacementDef place;
+  place.solid_fraction = 0.45;
+  place.centre = Vec2(0.0, 0.25);
+  const Assembly a = generate_assembly(types, diameters, place, r);
+  for (const ConvexPolygon& p : a.particles)
+  {
+    const Vec2 v(r.uniform(-0.2, 0.2), -2.0 + r.uniform(-0.2, 0.2));
+    e.add_particle({p.transformed(rot), 0, rot.rotation() * v, r.uniform(-2, 2)});
+  }
+  return e;
+}
+} // namespace
+
+TEST(PolygonEngine, RotatingTheSceneRotatesTheResults)
+{
+  const double phi = 0.7;
+  PolygonEngine e0 = falling_assembly(0.0), e1 = falling_assembly(phi);
+  e0.step(1000);
+  e1.step(1000);
+  ASSERT_GT(e0.diagnostics().n_contacts, 10u) << "the test needs contacts to mean something";
+  EXPECT_EQ(e0.diagnostics().n_contacts, e1.diagnostics().n_contacts);
+  std::vector<ParticleState> s0, s1;
+  e0.particle_states(s0);
+  e1.particle_states(s1);
+  ASSERT_EQ(s0.size(), s1.size());
+  const Mat2 r = RigidTransform{phi, {0, 0}}.rotation();
+  // Reason: rounding differs between the two frames (1e-16 relative) and a granular flow
+  // amplifies it exponentially (measured: about x1000 every 500 steps once the pile forms),
+  // so the comparison is made early in the flow, at 1000 steps with the first contacts;
+  // 1e-9 m is 1e-8 of a particle.
+  constexpr double kPositionTolerance = 1e-9;
+  for (std::size_t i = 0; i < s0.size(); ++i)
+  {
+    EXPECT_NEAR((r * s0[i].position - s1[i].position).norm(), 0.0, kPositionTolerance);
+    EXPECT_NEAR(s0[i].angle - s1[i].angle, 0.0, 1e-7);
+  }
+  // The stress tensor rotates: sigma' = R sigma R^T, so its principal values are the same.
+  const AssemblyStress a0 = e0.assembly_stress(), a1 = e1.assembly_stress();
+  EXPECT_GT(a0.sigma_1, 0.0);
+  EXPECT_NEAR(a0.sigma_1, a1.sigma_1, 1e-6 * a0.sigma_1);
+  EXPECT_NEAR(a0.sigma_2, a1.sigma_2, 1e-6 * a0.sigma_1);
+  EXPECT_NEAR((r * a0.tensor * r.transpose() - a1.tensor).norm(), 0.0, 1e-6 * a0.sigma_1);
+}
+
+TEST(PolygonEngine, SameInputSameResultsBitForBit)
+{
+  PolygonEngine e0 = falling_assembly(0.3), e1 = falling_assembly(0.3);
+  e0.step(3000);
+  e1.step(3000);
+  std::vector<ParticleState> s0, s1;
+  e0.particle_states(s0);
+  e1.particle_states(s1);
+  for (std::size_t i = 0; i < s0.size(); ++i)
+  {
+    EXPECT_EQ(s0[i].position.x(), s1[i].position.x());
+    EXPECT_EQ(s0[i].position.y(), s1[i].position.y());
+    EXPECT_EQ(s0[i].angle, s1[i].angle);
+  }
+}
+
+TEST(PolygonEngine, BroadPhaseFindsEveryOverlapThatBruteForceFinds)
+{
+  PolygonEngine e = falling_assembly(0.0);
+  e.step(3000); // a pile: many overlaps
+  std::vector<ParticleState> states;
+  e.particle_states(states);
+  // Stop everything, then step once: the engine's contacts are then those of the positions
+  // that brute force sees.
+  for (const ParticleState& s : states)
+    e.set_velocity(s.id, {0, 0}, 0);
+  std::vector<ConvexPolygon> shapes;
+  for (const ParticleState& s : states)
+    shapes.push_back(e.shape(s.id));
+  std::size_t brute = 0;
+  Overlap o;
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    for (std::size_t j = i + 1; j < shapes.size(); ++j)
+    {
+      intersect(shapes[i], shapes[j], o);
+      brute += o.overlapping() ? 1 : 0;
+    }
+  ASSERT_GT(brute, 30u);
+  e.step(1);
+  EXPECT_EQ(e.diagnostics().n_contacts, brute);
+}
+
+TEST(PolygonEngine, RefusesAnUnstableTimeStep)
+{
+  try
+  {
+    PolygonEngine e(plain(1.5));
+    FAIL() << "no error";
+  }
+  catch (const Error& err)
+  {
+    EXPECT_NE(err.problem().find("beyond the stability limit"), std::string::npos);
+    EXPECT_NE(err.hint().find("time_step_safety"), std::string::npos);
+  }
+  EXPECT_THROW(PolygonEngine(plain(0.0)), Error);
+  // The step is the critical step times the safety factor.
+  PolygonEngine e(plain(0.2));
+  const ParticleId a = e.add_particle({square(0, 0, 0.05), 0, {0, 0}, 0});
+  EXPECT_DOUBLE_EQ(e.time_step(), 0.2 * std::sqrt(e.mass(a) / 2e7));
+}
+
+TEST(PolygonEngine, FrictionCanOnlyBeChangedWhenDeclared)
+{
+  PolygonEngine e(plain());
+  EXPECT_THROW(e.set_friction_coefficient(0.1), Error);
+}
