@@ -12,9 +12,7 @@ function(rubble_test name)
                        PROPERTIES ENVIRONMENT "RUBBLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-if(NOT RUBBLE_TMP_SKIP_GEOMETRY)
-  add_subdirectory(geometry)
-endif()
+add_subdirectory(geometry)
 # Test doubles of both interfaces, for the coupler's tests and the contract tests.
 add_library(rubble_test_doubles doubles/fake_dem_engine.cc doubles/scripted_crack_solver.cc)
 target_include_directories(rubble_test_doubles PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

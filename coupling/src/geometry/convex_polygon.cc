@@ -35,6 +35,22 @@ Box2 bounding_box_of(const std::vector<Vec2>& v)
   return b;
 }
 
+/// True if every vertex is within `tol` of the line through the first vertex and the one
+/// farthest from it. (A zero shoelace area alone does not say it: a bow-tie has zero area.)
+bool all_on_one_line(const std::vector<Vec2>& v, double tol)
+{
+  std::size_t far = 0;
+  for (std::size_t i = 1; i < v.size(); ++i)
+    if ((v[i] - v[0]).squaredNorm() > (v[far] - v[0]).squaredNorm())
+      far = i;
+  const Vec2 d = v[far] - v[0];
+  const double length = d.norm();
+  for (const Vec2& p : v)
+    if (std::abs(cross(d, p - v[0])) > tol * length)
+      return false;
+  return true;
+}
+
 double signed_area(const std::vector<Vec2>& v)
 {
   const Vec2 o = v.front();
@@ -86,7 +102,7 @@ ConvexPolygon::ConvexPolygon(std::vector<Vec2> v)
     clean.pop_back();
 
   // 2. Area and orientation.
-  if (clean.size() >= 3 && std::abs(signed_area(clean)) <= kMinRelativeArea * scale * scale)
+  if (clean.size() >= 3 && all_on_one_line(clean, kMinRelativeArea * scale))
     throw Error("the polygon has (almost) no area: its vertices lie on one line", fix, kWhere);
   if (clean.size() >= 3 && signed_area(clean) < 0.0)
     std::reverse(clean.begin(), clean.end());

@@ -11,6 +11,8 @@ using namespace geometry;
 
 namespace
 {
+constexpr unsigned char kOnP = 1, kOnQ = 2, kShared = kOnP | kOnQ;
+
 /// Removes consecutive points closer than `tol` (also last against first), keeping the edge
 /// tag of the point that stays.
 void remove_repeats(std::vector<Vec2>& v, std::vector<unsigned char>& flag, double tol)
@@ -45,6 +47,7 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   out.has_chord = false;
   out.polygon.clear();
   out.centroid = 0.5 * (p.centroid + q.centroid);
+  out.chord_a = out.chord_b = out.centroid;
 
   const Box2& bp = p.box;
   const Box2& bq = q.box;
@@ -58,14 +61,15 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   const Vec2 origin = 0.5 * (bp.lower + bp.upper);
   std::vector<Vec2>& subject = out.polygon;
   std::vector<Vec2>& next = out.scratch;
-  std::vector<unsigned char>& flag = out.edge_on_p; // edge i -> i+1 lies on p's boundary
+  // Tag of edge i -> i+1: on p's boundary, on q's, or on both (a shared stretch).
+  std::vector<unsigned char>& flag = out.edge_tag;
   std::vector<unsigned char>& next_flag = out.scratch_flags;
   subject.clear();
   flag.clear();
   for (std::size_t i = 0; i < p.n; ++i)
   {
     subject.push_back(p.vertices[i] - origin);
-    flag.push_back(1);
+    flag.push_back(kOnP);
   }
 
   // Sutherland-Hodgman: clip p by each edge line of q. Points within `tol` of a clip line
@@ -91,15 +95,19 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
       if (s_in)
       {
         next.push_back(s);
-        next_flag.push_back(flag[i]);
+        // An edge that lies along the clip line is on q's boundary too.
+        const bool along = std::abs(ds) <= band && std::abs(de) <= band;
+        next_flag.push_back(along ? static_cast<unsigned char>(flag[i] | kOnQ) : flag[i]);
       }
       if (s_in != e_in)
       {
-        // Crossing strictly between the two classifications: ds - de is bounded away from 0.
-        const double t = ds / (ds - de);
+        // The crossing with the clip line. ds - de is bounded away from 0 (one is inside the
+        // band, the other beyond it); t leaves [0, 1] only when the point inside the band is
+        // on the far side of the line, and then the crossing is that point itself.
+        const double t = std::clamp(ds / (ds - de), 0.0, 1.0);
         next.push_back(s + t * (e - s));
         // Leaving: the edge from here runs along q's clip line. Entering: the rest of s->e.
-        next_flag.push_back(s_in ? 0 : flag[i]);
+        next_flag.push_back(s_in ? kOnQ : flag[i]);
       }
       ds = de;
     }
@@ -135,26 +143,48 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   out.area = area;
   out.centroid = origin + moment / (3.0 * twice_area);
 
-  // Crossing points: where the boundary tag changes. Chord: the farthest pair of them.
-  double best = 0.0;
-  for (std::size_t i = 0; i < k; ++i)
+  // Crossing points: between a run of edges on p only and a run on q only. A shared
+  // stretch between the two runs puts the crossing at its middle.
+  std::vector<Vec2>& crossings = out.scratch;
+  crossings.clear();
+  std::size_t start = k;
+  for (std::size_t i = 0; i < k && start == k; ++i)
+    if (flag[i] != kShared)
+      start = i;
+  if (start < k)
   {
-    if (flag[i] == flag[(i + k - 1) % k])
-      continue;
-    for (std::size_t j = i + 1; j < k; ++j)
+    unsigned char last = flag[start];
+    std::size_t run = k; // first vertex of the current shared run, or k
+    for (std::size_t step = 1; step <= k; ++step)
     {
-      if (flag[j] == flag[j - 1])
+      const std::size_t i = (start + step) % k;
+      if (flag[i] == kShared)
+      {
+        if (run == k)
+          run = i;
         continue;
-      const double d = (subject[j] - subject[i]).squaredNorm();
+      }
+      if (flag[i] != last)
+        crossings.push_back(run == k ? subject[i] : Vec2(0.5 * (subject[run] + subject[i])));
+      last = flag[i];
+      run = k;
+    }
+  }
+  double best = 0.0;
+  for (std::size_t i = 0; i < crossings.size(); ++i)
+    for (std::size_t j = i + 1; j < crossings.size(); ++j)
+    {
+      const double d = (crossings[j] - crossings[i]).squaredNorm();
       if (d > best)
       {
         best = d;
-        out.chord_a = origin + subject[i];
-        out.chord_b = origin + subject[j];
+        out.chord_a = origin + crossings[i];
+        out.chord_b = origin + crossings[j];
       }
     }
-  }
   out.has_chord = best > tol * tol;
+  if (!out.has_chord)
+    out.chord_a = out.chord_b = out.centroid;
 
   for (Vec2& u : subject)
     u += origin;

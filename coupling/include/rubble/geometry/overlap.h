@@ -11,15 +11,17 @@
 ///   `area == 0`, `polygon` empty; `centroid` is the mean of the touching points when there are
 ///   any (the would-be contact point), otherwise the midpoint of the two centroids;
 /// - one polygon inside the other, or identical polygons: the overlap is the inner polygon,
-///   and no boundary crosses the other, so `has_chord == false` (a DEM then falls back on the
-///   centroid-to-centroid direction);
-/// - collinear overlapping edges: a shared stretch of boundary counts as the second polygon's,
-///   so the crossing points are where the overlap's boundary changes from one polygon to the
-///   other; when there are more than two (deep overlaps), the chord joins the two that are
-///   farthest apart (the first such pair in counter-clockwise order on ties).
+///   whose whole boundary is its own (or shared), so `has_chord == false` (a DEM then falls
+///   back on the centroid-to-centroid direction);
+/// - collinear overlapping edges: a stretch of boundary that lies on both polygons is
+///   "shared"; a crossing point lies between a run of overlap edges on one polygon only and
+///   a run on the other only, at the middle of the shared stretch between them if there is
+///   one. With more than two crossing points (deep overlaps) the chord joins the two that
+///   are farthest apart (the first such pair in counter-clockwise order on ties).
+/// Without a chord, `chord_a == chord_b == centroid`.
 ///
-/// Crossing points are found topologically, without tolerances: each overlap edge is tagged
-/// with the polygon whose boundary it lies on, and a crossing is where the tag changes.
+/// Crossing points are found topologically: each overlap edge is tagged with the polygon(s)
+/// whose boundary it lies on while clipping, and a crossing is where the tag changes.
 
 #include "rubble/geometry/convex_polygon.h"
 
@@ -43,7 +45,7 @@ struct Overlap
 
   /// Scratch space reused between calls, so that hot loops do not allocate.
   std::vector<Vec2> scratch;
-  std::vector<unsigned char> edge_on_p, scratch_flags;
+  std::vector<unsigned char> edge_tag, scratch_flags;
 };
 
 /// A borrowed view of a convex polygon's data, for engines that keep vertices in their own
