@@ -18,6 +18,7 @@ add_library(rubble::core ALIAS rubble_core)
 # rubble_core: the interfaces, never a concrete backend.
 add_library(rubble_coupling
   src/simulation.cc
+  src/stage_runner.cc
 )
 target_include_directories(rubble_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_coupling PUBLIC rubble_core PRIVATE rubble_warnings)

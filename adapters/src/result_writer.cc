@@ -172,6 +172,50 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     j["grading"] = grading;
   }
 
+  if (!report.stages.empty())
+  {
+    nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < report.stages.size(); ++k)
+    {
+      const StageReport& st = report.stages[k];
+      nlohmann::ordered_json o{{"name", st.name},
+                               {"cycles", st.cycles},
+                               {"target_reached", st.reached},
+                               {"void_ratio_end", st.void_ratio_end},
+                               {"sigma_1_end_mpa", st.sigma_1_end * 1e-6},
+                               {"sigma_2_end_mpa", st.sigma_2_end * 1e-6}};
+      if (st.type == StageType::biaxial_shear)
+      {
+        const ShearSummary sh = summarize_shear(report.samples, static_cast<int>(k));
+        constexpr double kDeg = 180.0 / 3.14159265358979323846;
+        o["inertial_number"] = st.inertial_number;
+        o["void_ratio_start"] = sh.void_ratio_start;
+        o["peak_deviatoric_stress_mpa"] = sh.peak_deviatoric * 1e-6;
+        o["axial_strain_at_peak_percent"] = sh.axial_strain_at_peak * 100.0;
+        o["max_friction_angle_deg"] = sh.max_friction_angle * kDeg;
+        o["residual_deviatoric_stress_mpa"] = sh.residual_deviatoric * 1e-6;
+        o["residual_friction_angle_deg"] = sh.residual_friction_angle * kDeg;
+        o["max_contraction_percent"] = sh.max_volumetric_strain * 100.0;
+        o["final_volumetric_strain_percent"] = sh.final_volumetric_strain * 100.0;
+      }
+      stages.push_back(o);
+    }
+    j["stages"] = stages;
+    j["dem_cycles"] = report.dem_cycles;
+    j["time_step_s"] = report.time_step;
+
+    std::ofstream c = open(out.path("curves.csv"));
+    c << "stage,cycle,time_s,axial_strain_percent,volumetric_strain_percent,sigma_1_mpa,"
+         "sigma_2_mpa,deviatoric_mpa,friction_angle_deg,void_ratio,coordination,"
+         "unbalanced_force_ratio,kinetic_energy_j\n";
+    for (const StageSample& x : report.samples)
+      c << report.stages[static_cast<std::size_t>(x.stage)].name << ',' << x.cycle << ',' << x.time
+        << ',' << x.axial_strain * 100.0 << ',' << x.volumetric_strain * 100.0 << ','
+        << x.sigma_1 * 1e-6 << ',' << x.sigma_2 * 1e-6 << ',' << x.deviatoric * 1e-6 << ','
+        << x.friction_angle * 180.0 / 3.14159265358979323846 << ',' << x.void_ratio << ','
+        << x.coordination << ',' << x.unbalanced << ',' << x.kinetic_energy << '\n';
+  }
+
   j["effects_declared"] = declared_effects(scene.effects);
   j["built"] = {
       {"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
@@ -188,6 +232,8 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
   }
   if (scene.particles.source == ParticleSource::generator)
     files.push_back("grading.csv");
+  if (!report.stages.empty())
+    files.push_back("curves.csv");
 
   // summary.json first without plots, so that the plot script can read it.
   {

@@ -15,11 +15,12 @@ Simulation::Simulation(SceneDef scene, const BackendRegistry& registry)
 
 void Simulation::check() const
 {
-  // The stage driver (compaction, relaxation, hydrostatic and biaxial loading) is not
-  // written yet: refuse at check time rather than after building everything.
   if (needs_dem())
-    throw Error("loading stages are not implemented in this version of rubble",
-                "remove the [[stage]] tables to only generate the assembly", "stage");
+  {
+    const auto engines = registry_.dem_engines();
+    if (std::find(engines.begin(), engines.end(), scene_.dem.engine) == engines.end())
+      registry_.make_dem_engine(scene_); // throws the registry's message
+  }
   if (needs_crack_solver())
   {
     const auto solvers = registry_.crack_solvers();
@@ -47,6 +48,28 @@ RunReport Simulation::run(const ProgressFn& progress)
   {
     crack = registry_.make_crack_solver(scene_);
     report.crack_solver_built = true;
+  }
+  if (needs_dem())
+  {
+    std::unique_ptr<DemEngine> dem = registry_.make_dem_engine(scene_);
+    report.dem_built = true;
+    const ParticleSet& set = report.particles;
+    for (std::size_t i = 0; i < set.shapes.size(); ++i)
+      dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
+    dem->set_boundary(scene_.boundary.type);
+    StageRunner runner(*dem, scene_);
+    for (std::size_t k = 0; k < scene_.stages.size(); ++k)
+      report.stages.push_back(runner.run(static_cast<int>(k), report.samples, progress));
+    std::vector<ParticleState> states;
+    dem->particle_states(states);
+    for (const ParticleState& st : states)
+      if (!st.fixed)
+      {
+        report.final_shapes.push_back(dem->shape(st.id));
+        report.final_material.push_back(st.material);
+      }
+    report.dem_cycles = dem->diagnostics().cycles;
+    report.time_step = dem->time_step();
   }
 
   report.wall_seconds =

@@ -3,3 +3,6 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_geometry bench_geometry.cc)
 target_link_libraries(bench_geometry PRIVATE rubble_core benchmark::benchmark rubble_warnings)
+
+add_executable(bench_dem bench_dem.cc)
+target_link_libraries(bench_dem PRIVATE rubble_dem benchmark::benchmark rubble_warnings)

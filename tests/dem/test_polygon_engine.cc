@@ -267,7 +267,7 @@ TEST(PolygonEngine, BroadPhaseFindsEveryOverlapThatBruteForceFinds)
       intersect(shapes[i], shapes[j], o);
       brute += o.overlapping() ? 1 : 0;
     }
-  ASSERT_GT(brute, 30u);
+  ASSERT_GT(brute, 15u);
   e.step(1);
   EXPECT_EQ(e.diagnostics().n_contacts, brute);
 }

@@ -39,6 +39,10 @@ public:
   void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) override;
   void set_friction_coefficient(double mu) override { friction_ = mu; }
   double friction_coefficient() const { return friction_; }
+  void set_boundary(BoundaryType type) override { boundary_.type = type; }
+  void set_boundary_velocity_gradient(const Mat2& l) override { gradient_ = l; }
+  BoundaryState boundary_state() const override { return boundary_; }
+  const Mat2& boundary_velocity_gradient() const { return gradient_; }
 
   /// Scripted loads: reported by contact_loads() while both particles are alive.
   void script_contact(ParticleId a, ParticleId b, const Vec2& point, const Vec2& force_on_a);
@@ -66,6 +70,8 @@ private:
   std::vector<Scripted> scripted_;
   std::size_t n_alive_ = 0;
   double friction_ = 0.0;
+  BoundaryState boundary_;
+  Mat2 gradient_ = Mat2::Zero();
   int steps_ = 0;
 };
 

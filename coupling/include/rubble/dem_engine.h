@@ -48,6 +48,7 @@ struct ParticleState
   double angular_velocity = 0.0; ///< rad/s
   int material = 0;
   bool on_boundary = false; ///< a boundary particle (never broken, paper §4)
+  bool fixed = false;       ///< a fixed particle (floor, wall): not part of the assembly
 };
 
 /// One contact force acting on a particle. A contact between two particles appears twice,
@@ -69,6 +70,25 @@ struct BreakageEvent
   ConvexPolygon child_b; ///< world coordinates
 };
 
+/// The boundary of the assembly and what it encloses.
+struct BoundaryState
+{
+  BoundaryType type = BoundaryType::none;
+  /// m, counter-clockwise: through the boundary particles' centres (rubber ring), or the
+  /// inner faces of the walls (servo walls). Empty without a boundary.
+  std::vector<Vec2> polygon;
+  double area = 0.0;     ///< m^2, of the polygon
+  double width = 0.0;    ///< m, horizontal extent of the polygon
+  double height = 0.0;   ///< m, vertical extent of the polygon
+  Vec2 centre{0.0, 0.0}; ///< m, centroid of the polygon
+  /// m^2, area of the particles inside the polygon, overlaps counted once
+  double solid_area = 0.0;
+  std::size_t n_boundary_particles = 0;
+
+  /// Void area over solid area inside the boundary (0 without a boundary).
+  double void_ratio() const { return solid_area > 0.0 ? (area - solid_area) / solid_area : 0.0; }
+};
+
 /// Scalar measures of the state of an assembly.
 struct DemDiagnostics
 {
@@ -82,6 +102,7 @@ struct DemDiagnostics
 
 /// Average stress of the assembly (Love-Weber, sum of f (x) l over the area), Pa.
 /// Compression positive, as in soil mechanics. sigma_1 >= sigma_2 are its principal values.
+/// The area is the boundary's when there is one, else the convex envelope of the particles.
 struct AssemblyStress
 {
   Mat2 tensor = Mat2::Zero();
@@ -133,6 +154,16 @@ public:
   /// Changes the Coulomb friction coefficient of every contact (e.g. lowered while
   /// compacting). @pre the scene declared [effects.friction]; mu >= 0.
   virtual void set_friction_coefficient(double mu) = 0;
+
+  /// Builds the boundary around the current assembly: the rubber ring (boundary particles
+  /// found on the convex envelope, re-found as the assembly deforms) or four fixed walls
+  /// placed against the assembly's bounding box. @pre no boundary was set before.
+  virtual void set_boundary(BoundaryType type) = 0;
+  /// The boundary moves with the velocity field v = L (x - centre), L in 1/s, extension
+  /// positive (L = -rate * I compresses isotropically). Rubber ring: prescribes the normal
+  /// velocity of each boundary particle; walls: the velocity of each wall.
+  virtual void set_boundary_velocity_gradient(const Mat2& velocity_gradient) = 0;
+  virtual BoundaryState boundary_state() const = 0;
 };
 
 } // namespace rubble

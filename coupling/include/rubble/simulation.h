@@ -12,6 +12,7 @@
 #include "rubble/backend_registry.h"
 #include "rubble/particle_set.h"
 #include "rubble/scene_def.h"
+#include "rubble/stage_runner.h"
 
 #include <functional>
 #include <string>
@@ -24,7 +25,14 @@ using ProgressFn = std::function<void(const std::string& stage, double fraction)
 
 struct RunReport
 {
-  ParticleSet particles;
+  ParticleSet particles; ///< as generated (before any stage)
+  /// After the stages: the particles' shapes (world, m) and materials; empty without stages.
+  std::vector<ConvexPolygon> final_shapes;
+  std::vector<int> final_material;
+  std::vector<StageSample> samples; ///< measured every kCheckInterval cycles
+  std::vector<StageReport> stages;
+  std::int64_t dem_cycles = 0;
+  double time_step = 0.0;    ///< s
   double solid_area = 0.0;   ///< m^2, sum of particle areas
   double wall_seconds = 0.0; ///< s, for the whole run
   bool dem_built = false;    ///< a DEM engine was built (the scene has stages)

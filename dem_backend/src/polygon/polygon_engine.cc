@@ -12,6 +12,11 @@ namespace
 {
 constexpr const char* kWhere = "dem (polygon engine)";
 
+/// Steps between two searches of the rubber ring's boundary particles. Reason: in 10 steps
+/// a particle moves about 10 dt v, far below its size, so the set changes little; the search
+/// (a convex hull of all vertices) then costs under a tenth of a step.
+constexpr int kRingRefreshSteps = 10;
+
 inline std::uint64_t pair_key(std::uint32_t i, std::uint32_t j)
 {
   return (static_cast<std::uint64_t>(i) << 32) | j;
@@ -88,7 +93,10 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     vertex_begin_.push_back(0);
     vertex_count_.push_back(0);
     box_.emplace_back();
+    on_ring_.push_back(0);
+    ring_normal_.emplace_back(0.0, 0.0);
   }
+  on_ring_[i] = 0;
   const MaterialDef& m = def_.materials[static_cast<std::size_t>(def.material)];
   const ConvexPolygon& s = def.shape;
   alive_[i] = 1;
@@ -234,6 +242,10 @@ void PolygonEngine::step(int n_cycles)
   for (int k = 0; k < n_cycles; ++k)
   {
     update_world_geometry();
+    if (boundary_ == BoundaryType::rubber_ring && ++steps_since_ring_ >= kRingRefreshSteps)
+      update_ring();
+    if (boundary_ == BoundaryType::servo_walls)
+      drive_walls();
     find_candidate_pairs();
     compute_contact_forces();
     integrate();
@@ -407,6 +419,7 @@ void PolygonEngine::compute_contact_forces()
     if (c.normal.dot(position_[j] - position_[i]) < 0.0)
       c.normal = -c.normal;
     c.point = overlap_.centroid;
+    c.area = overlap_.area;
 
     const Vec2 ri = c.point - position_[i], rj = c.point - position_[j];
     const Vec2 v_rel = (velocity_[j] + angular_velocity_[j] * perp(rj)) -
@@ -465,18 +478,33 @@ void PolygonEngine::integrate()
     {
       Vec2 f = force_[i];
       double t = torque_[i];
+      // On the ring the normal load is carried by the ring: only the rest moves the particle.
+      if (on_ring_[i])
+        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
       if (alpha > 0.0)
       {
-        // Cundall's local damping: oppose the motion with a fraction of the force. In vector
-        // form (along the velocity, not per x/y component), so that results do not depend
-        // on the orientation of the axes.
+        // Cundall's local damping: oppose the motion with a fraction of the force that
+        // drives it. Along the velocity (not per x/y component), so that results do not
+        // depend on the orientation of the axes; and a fraction of the force's component
+        // along the velocity, never of its whole magnitude, so that damping never reverses
+        // the motion (which would make it jitter instead of coming to rest).
         const double speed = velocity_[i].norm();
         if (speed > 0.0)
-          f -= alpha * f.norm() / speed * velocity_[i];
+        {
+          const Vec2 dir = velocity_[i] / speed;
+          f -= alpha * std::abs(f.dot(dir)) * dir;
+        }
         t -= alpha * std::abs(t) * sign(angular_velocity_[i]);
       }
       velocity_[i] += f * (inv_mass_[i] * dt);
       angular_velocity_[i] += t * inv_inertia_[i] * dt;
+      if (on_ring_[i])
+      {
+        // The ring prescribes the normal velocity; the tangential one is free.
+        const Vec2& n = ring_normal_[i];
+        const double vn = (gradient_ * (position_[i] - ring_centre_)).dot(n);
+        velocity_[i] += (vn - velocity_[i].dot(n)) * n;
+      }
     }
     position_[i] += velocity_[i] * dt;
     angle_[i] += angular_velocity_[i] * dt;
@@ -515,6 +543,8 @@ void PolygonEngine::particle_states(std::vector<ParticleState>& out) const
       s.velocity = velocity_[i];
       s.angular_velocity = angular_velocity_[i];
       s.material = material_[i];
+      s.on_boundary = on_ring_[i] != 0;
+      s.fixed = fixed_[i] != 0;
       out.push_back(s);
     }
 }
@@ -550,7 +580,7 @@ void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
 AssemblyStress PolygonEngine::assembly_stress() const
 {
   // sigma = -(1/A) sum over free particles p and their contacts c of (x_c - x_p) (x) f_c,
-  // compression positive; A = area of the convex envelope of the free particles.
+  // compression positive; A = the boundary's area, or that of the particles' envelope.
   Mat2 sum = Mat2::Zero();
   for (const Contact& c : contacts_)
   {
@@ -562,14 +592,7 @@ AssemblyStress PolygonEngine::assembly_stress() const
     if (!fixed_[i])
       sum -= (c.point - position_[i]) * f.transpose();
   }
-  std::vector<Vec2> points;
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
-    if (alive_[i] && !fixed_[i])
-      for (std::uint32_t v = 0; v < vertex_count_[i]; ++v)
-        points.push_back(world_vertices_[vertex_begin_[i] + v]);
-  std::vector<std::size_t> hull, order;
-  convex_hull(points, hull, order);
-  const double area = hull_area(points, hull);
+  const double area = enclosed_area();
   AssemblyStress s;
   if (area <= 0.0)
     return s;
@@ -595,7 +618,12 @@ DemDiagnostics PolygonEngine::diagnostics() const
       ++n_free;
       d.kinetic_energy += 0.5 * mass_[i] * velocity_[i].squaredNorm() +
                           0.5 * inertia_[i] * angular_velocity_[i] * angular_velocity_[i];
-      resultant += force_[i].norm();
+      // The ring carries a boundary particle's normal load: only its tangential part and
+      // its torque can be unbalanced.
+      Vec2 f = force_[i];
+      if (on_ring_[i])
+        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
+      resultant += f.norm();
     }
   double contact = 0.0;
   for (const Contact& c : contacts_)
@@ -605,6 +633,215 @@ DemDiagnostics PolygonEngine::diagnostics() const
   if (contact > 0.0 && n_free > 0)
     d.unbalanced_force_ratio = (resultant / n_free) / (contact / contacts_.size());
   return d;
+}
+
+// ---------------------------------------------------------------------------------------
+// Boundaries
+
+double PolygonEngine::enclosed_area() const
+{
+  if (boundary_ != BoundaryType::none)
+    return boundary_state().area;
+  std::vector<Vec2> points;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i])
+      for (std::uint32_t v = 0; v < vertex_count_[i]; ++v)
+        points.push_back(world_vertices_[vertex_begin_[i] + v]);
+  std::vector<std::size_t> hull, order;
+  convex_hull(points, hull, order);
+  return hull_area(points, hull);
+}
+
+void PolygonEngine::set_boundary(BoundaryType type)
+{
+  require(boundary_ == BoundaryType::none, "the boundary is already set",
+          "set the boundary once, before the first stage", kWhere);
+  require(n_alive_ > 0, "a boundary needs particles to enclose", "add the particles first", kWhere);
+  update_world_geometry();
+  boundary_ = type;
+  if (type == BoundaryType::rubber_ring)
+    update_ring();
+  else if (type == BoundaryType::servo_walls)
+  {
+    Box2 b{Vec2::Constant(1e300), Vec2::Constant(-1e300)};
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i])
+      {
+        b.lower = b.lower.cwiseMin(box_[i].lower);
+        b.upper = b.upper.cwiseMax(box_[i].upper);
+      }
+    const double t = b.extent().maxCoeff();
+    const double x0 = b.lower.x(), x1 = b.upper.x(), y0 = b.lower.y(), y1 = b.upper.y();
+    auto wall = [&](double a, double c, double d, double e)
+    {
+      return add_particle(
+                 {ConvexPolygon({{a, c}, {d, c}, {d, e}, {a, e}}), 0, {0.0, 0.0}, 0.0, true})
+          .index;
+    };
+    walls_[0] = wall(x0 - t, y0 - t, x0, y1 + t); // left
+    walls_[1] = wall(x1, y0 - t, x1 + t, y1 + t); // right
+    walls_[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
+    walls_[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
+    update_world_geometry();
+  }
+}
+
+void PolygonEngine::set_boundary_velocity_gradient(const Mat2& velocity_gradient)
+{
+  require(velocity_gradient.allFinite(), "the boundary velocity gradient is not finite", "",
+          kWhere);
+  gradient_ = velocity_gradient;
+}
+
+void PolygonEngine::update_ring()
+{
+  steps_since_ring_ = 0;
+  hull_points_.clear();
+  hull_owner_.clear();
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  {
+    on_ring_[i] = 0;
+    if (!alive_[i] || fixed_[i])
+      continue;
+    for (std::uint32_t v = 0; v < vertex_count_[i]; ++v)
+    {
+      hull_points_.push_back(world_vertices_[vertex_begin_[i] + v]);
+      hull_owner_.push_back(i);
+    }
+  }
+  convex_hull(hull_points_, hull_, hull_order_);
+  for (std::size_t h : hull_)
+    on_ring_[hull_owner_[h]] = 1;
+
+  // The boundary: the convex polygon through the boundary particles' centres.
+  hull_points_.clear();
+  hull_owner_.clear();
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && on_ring_[i])
+    {
+      hull_points_.push_back(position_[i]);
+      hull_owner_.push_back(i);
+    }
+  convex_hull(hull_points_, hull_, hull_order_);
+  ring_polygon_.clear();
+  for (std::size_t h : hull_)
+    ring_polygon_.push_back(hull_points_[h]);
+  // Centroid of the ring polygon (the mean of the centres if it has no area).
+  double a2 = 0.0;
+  Vec2 m = Vec2::Zero(), mean = Vec2::Zero();
+  for (const Vec2& p : hull_points_)
+    mean += p;
+  if (!hull_points_.empty())
+    mean /= static_cast<double>(hull_points_.size());
+  const std::size_t n = ring_polygon_.size();
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const Vec2 p = ring_polygon_[k] - mean, q = ring_polygon_[(k + 1) % n] - mean;
+    const double c = cross(p, q);
+    a2 += c;
+    m += c * (p + q);
+  }
+  ring_centre_ = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
+
+  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
+  // the radial direction for the others.
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && on_ring_[i])
+    {
+      const Vec2 r = position_[i] - ring_centre_;
+      ring_normal_[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
+    }
+  for (std::size_t k = 0; k < n && n >= 3; ++k)
+  {
+    const Vec2& prev = ring_polygon_[(k + n - 1) % n];
+    const Vec2& here = ring_polygon_[k];
+    const Vec2& next = ring_polygon_[(k + 1) % n];
+    const Vec2 e1 = here - prev, e2 = next - here;
+    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
+    if (bisector.norm() > 0.0)
+      ring_normal_[hull_owner_[hull_[k]]] = bisector / bisector.norm();
+  }
+}
+
+void PolygonEngine::drive_walls()
+{
+  const double left = box_[walls_[0]].upper.x(), right = box_[walls_[1]].lower.x();
+  const double bottom = box_[walls_[2]].upper.y(), top = box_[walls_[3]].lower.y();
+  const Vec2 c(0.5 * (left + right), 0.5 * (bottom + top));
+  // Each wall moves along its normal only.
+  velocity_[walls_[0]] = Vec2((gradient_ * Vec2(left - c.x(), 0.0)).x(), 0.0);
+  velocity_[walls_[1]] = Vec2((gradient_ * Vec2(right - c.x(), 0.0)).x(), 0.0);
+  velocity_[walls_[2]] = Vec2(0.0, (gradient_ * Vec2(0.0, bottom - c.y())).y());
+  velocity_[walls_[3]] = Vec2(0.0, (gradient_ * Vec2(0.0, top - c.y())).y());
+}
+
+BoundaryState PolygonEngine::boundary_state() const
+{
+  BoundaryState b;
+  b.type = boundary_;
+  if (boundary_ == BoundaryType::none)
+    return b;
+  double solid = 0.0;
+  if (boundary_ == BoundaryType::servo_walls)
+  {
+    const double left = box_[walls_[0]].upper.x(), right = box_[walls_[1]].lower.x();
+    const double bottom = box_[walls_[2]].upper.y(), top = box_[walls_[3]].lower.y();
+    b.polygon = {{left, bottom}, {right, bottom}, {right, top}, {left, top}};
+    b.n_boundary_particles = 4;
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i])
+        solid += area_[i];
+  }
+  else
+  {
+    b.polygon = ring_polygon_;
+    if (ring_polygon_.size() < 3)
+      return b;
+    // Inner particles count whole; boundary particles by their part inside the polygon.
+    const ConvexPolygon ring(ring_polygon_);
+    Overlap o;
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    {
+      if (!alive_[i] || fixed_[i])
+        continue;
+      if (!on_ring_[i])
+        solid += area_[i];
+      else
+      {
+        ++b.n_boundary_particles;
+        intersect(world_view(i), view(ring), o);
+        solid += o.area;
+      }
+    }
+  }
+  // Overlapping particles share area: the solid is their union, to first order the sum of
+  // their areas less the pairwise overlaps (triple overlaps are of higher order).
+  for (const Contact& c : contacts_)
+  {
+    const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
+    const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
+    if (!fixed_[i] && !fixed_[j])
+      solid -= c.area;
+  }
+  Box2 box{b.polygon.front(), b.polygon.front()};
+  double a2 = 0.0;
+  Vec2 m = Vec2::Zero();
+  const Vec2 o = b.polygon.front();
+  for (std::size_t k = 0; k < b.polygon.size(); ++k)
+  {
+    const Vec2& p = b.polygon[k];
+    box.lower = box.lower.cwiseMin(p);
+    box.upper = box.upper.cwiseMax(p);
+    const Vec2 u = p - o, w = b.polygon[(k + 1) % b.polygon.size()] - o;
+    a2 += cross(u, w);
+    m += cross(u, w) * (u + w);
+  }
+  b.area = 0.5 * a2;
+  b.centre = a2 > 0.0 ? Vec2(o + m / (3.0 * a2)) : o;
+  b.width = box.extent().x();
+  b.height = box.extent().y();
+  b.solid_area = solid;
+  return b;
 }
 
 } // namespace rubble::dem

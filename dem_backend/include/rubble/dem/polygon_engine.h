@@ -18,12 +18,23 @@
 /// Masses: m = density * area * thickness; moments of inertia: density * thickness * J_polar.
 /// Integration: central differences (leapfrog) for translation and rotation, with
 /// dt = time_step_safety * sqrt(m_min / k_n). [effects.local_damping]: Cundall's local
-/// non-viscous damping in vector form, F <- F - alpha |F| v / |v| and
-/// T <- T - alpha |T| sign(omega) (the per-component form would depend on the orientation of
-/// the axes, and a rotated scene would not give rotated results). [effects.gravity]: m g.
+/// non-viscous damping along the velocity, F <- F - alpha |F . v^| v^ (v^ = v / |v|) and
+/// T <- T - alpha |T| sign(omega). The per-component form would depend on the orientation of
+/// the axes (a rotated scene would not give rotated results), and a damping force of
+/// alpha |F| along v could exceed F's component along v and reverse the motion each step,
+/// so that particles jitter instead of coming to rest. [effects.gravity]: m g.
 /// Broad phase: a uniform grid rebuilt each step by counting sort (O(N), no allocation once
 /// grown); particles larger than a cell (floors, walls) are tested against all others.
 /// Persistent contacts are a list sorted by pair, merged each step with the new pairs.
+///
+/// Boundaries (set_boundary):
+/// - rubber ring (the paper's): every kRingRefreshSteps the boundary particles are found as
+///   the owners of the vertices of the convex envelope of all particles; the boundary is the
+///   convex polygon through their centres. Each boundary particle's velocity along its
+///   outward normal (bisector of the adjacent boundary edges) is prescribed by the velocity
+///   gradient; along the ring it moves freely, as under a frictionless ring;
+/// - servo walls: four fixed rectangles against the assembly's bounding box; each moves
+///   along its normal with the velocity gradient.
 
 #include "rubble/dem_engine.h"
 #include "rubble/geometry/overlap.h"
@@ -68,6 +79,9 @@ public:
   DemDiagnostics diagnostics() const override;
   void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) override;
   void set_friction_coefficient(double mu) override;
+  void set_boundary(BoundaryType type) override;
+  void set_boundary_velocity_gradient(const Mat2& velocity_gradient) override;
+  BoundaryState boundary_state() const override;
 
   /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
   double mass(ParticleId id) const;
@@ -83,6 +97,7 @@ private:
     Vec2 normal{0.0, 0.0};           ///< from i to j
     Vec2 point{0.0, 0.0};            ///< m
     double normal_force = 0.0;       ///< N, >= 0
+    double area = 0.0;               ///< m^2, overlap
     bool touching = false;           ///< overlap > 0 this step
   };
 
@@ -93,6 +108,9 @@ private:
   void integrate();
   void refresh_time_step();
   PolygonView world_view(std::uint32_t i) const;
+  void update_ring();
+  void drive_walls();
+  double enclosed_area() const;
 
   PolygonEngineDef def_;
   double friction_ = 0.0; ///< mu, 0 without [effects.friction]
@@ -117,6 +135,21 @@ private:
   // Broad phase scratch (kept to avoid allocation).
   std::vector<std::uint32_t> small_, large_, cell_start_, cell_items_, cell_of_;
   std::vector<std::uint64_t> pairs_;
+
+  // Boundary. Rubber ring: the boundary particles (on_ring_) are those with a vertex on the
+  // convex envelope; their normal velocity follows the velocity gradient. Walls: four fixed
+  // particles (left, right, bottom, top) driven by the velocity gradient.
+  BoundaryType boundary_ = BoundaryType::none;
+  Mat2 gradient_ = Mat2::Zero();
+  std::vector<unsigned char> on_ring_;
+  std::vector<Vec2> ring_normal_;
+  std::vector<Vec2> ring_polygon_;
+  Vec2 ring_centre_{0.0, 0.0};
+  int steps_since_ring_ = 0;
+  std::uint32_t walls_[4] = {0, 0, 0, 0};
+  std::vector<Vec2> hull_points_;
+  std::vector<std::uint32_t> hull_owner_;
+  std::vector<std::size_t> hull_, hull_order_;
 
   // Contacts of this step (sorted by key) and of the previous step.
   std::vector<Contact> contacts_, previous_;

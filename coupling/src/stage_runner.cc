@@ -1,0 +1,194 @@
+#include "rubble/stage_runner.h"
+
+#include "rubble/error.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rubble
+{
+namespace
+{
+/// Rate of a proportional servo that drives `sigma` to `target` (extension positive).
+double servo_rate(double sigma, double target, double max_rate)
+{
+  return -max_rate * std::clamp(kServoGain * (target - sigma) / target, -1.0, 1.0);
+}
+
+} // namespace
+
+StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(engine), scene_(scene)
+{
+  require(engine.boundary_state().type != BoundaryType::none, "loading stages need a boundary",
+          "add [boundary] type = \"rubber_ring\"", "stage");
+  std::vector<ParticleState> states;
+  engine.particle_states(states);
+  double sum = 0.0;
+  int n = 0;
+  for (const ParticleState& s : states)
+    if (!s.fixed)
+    {
+      sum += engine.shape(s.id).equivalent_diameter();
+      ++n;
+    }
+  mean_diameter_ = n > 0 ? sum / n : 0.0;
+}
+
+StageSample StageRunner::measure(int stage, const BoundaryState& start) const
+{
+  const BoundaryState b = engine_.boundary_state();
+  const AssemblyStress s = engine_.assembly_stress();
+  const DemDiagnostics d = engine_.diagnostics();
+  StageSample x;
+  x.stage = stage;
+  x.cycle = d.cycles;
+  x.time = static_cast<double>(d.cycles) * engine_.time_step();
+  x.axial_strain = start.height > 0.0 ? (start.height - b.height) / start.height : 0.0;
+  x.volumetric_strain = start.area > 0.0 ? (start.area - b.area) / start.area : 0.0;
+  x.sigma_1 = s.tensor(1, 1);
+  x.sigma_2 = s.tensor(0, 0);
+  x.deviatoric = x.sigma_1 - x.sigma_2;
+  const double sum = x.sigma_1 + x.sigma_2;
+  x.friction_angle = sum > 0.0 ? std::asin(std::clamp(x.deviatoric / sum, -1.0, 1.0)) : 0.0;
+  x.void_ratio = b.void_ratio();
+  x.coordination = d.coordination_number;
+  x.unbalanced = d.unbalanced_force_ratio;
+  x.kinetic_energy = d.kinetic_energy;
+  return x;
+}
+
+StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const Progress& progress)
+{
+  const StageDef& st = scene_.stages[static_cast<std::size_t>(index)];
+  StageReport r;
+  r.name = st.name;
+  r.type = st.type;
+  const BoundaryState start = engine_.boundary_state();
+  const std::int64_t first = engine_.diagnostics().cycles;
+  const double e0 = start.void_ratio();
+
+  // Lower friction while compacting (a standard way to reach a dense state), restored after.
+  const bool lower_friction = st.type == StageType::isotropic_compaction &&
+                              st.compaction_friction >= 0.0 && scene_.effects.friction;
+  if (lower_friction)
+    engine_.set_friction_coefficient(st.compaction_friction);
+
+  if (st.type == StageType::biaxial_shear && mean_diameter_ > 0.0)
+  {
+    const double density = scene_.materials.front().density;
+    r.inertial_number =
+        st.axial_strain_rate * mean_diameter_ * std::sqrt(density / st.confining_pressure);
+  }
+
+  StageSample x = measure(index, start);
+  samples.push_back(x);
+  while (engine_.diagnostics().cycles - first < st.max_cycles)
+  {
+    // Boundary velocity gradient for this interval (extension positive).
+    Mat2 l = Mat2::Zero();
+    switch (st.type)
+    {
+    case StageType::isotropic_compaction:
+      l = -st.strain_rate * Mat2::Identity();
+      break;
+    case StageType::relax:
+      break;
+    case StageType::hydrostatic:
+      l(0, 0) = servo_rate(x.sigma_2, st.pressure, kHydrostaticMaxRate);
+      l(1, 1) = servo_rate(x.sigma_1, st.pressure, kHydrostaticMaxRate);
+      break;
+    case StageType::biaxial_shear:
+      l(0, 0) = servo_rate(x.sigma_2, st.confining_pressure, st.axial_strain_rate);
+      l(1, 1) = -st.axial_strain_rate;
+      break;
+    }
+    engine_.set_boundary_velocity_gradient(l);
+    const std::int64_t left = st.max_cycles - (engine_.diagnostics().cycles - first);
+    engine_.step(static_cast<int>(std::min<std::int64_t>(kCheckInterval, left)));
+    x = measure(index, start);
+    samples.push_back(x);
+
+    double fraction = 0.0;
+    bool done = false;
+    switch (st.type)
+    {
+    case StageType::isotropic_compaction:
+      done = x.void_ratio <= st.target_void_ratio;
+      fraction = e0 > st.target_void_ratio ? (e0 - x.void_ratio) / (e0 - st.target_void_ratio) : 1;
+      break;
+    case StageType::relax:
+      done = x.unbalanced < st.unbalanced_force_ratio;
+      fraction =
+          done ? 1.0 : std::min(1.0, st.unbalanced_force_ratio / std::max(x.unbalanced, 1e-300));
+      break;
+    case StageType::hydrostatic:
+    {
+      const double err =
+          std::max(std::abs(x.sigma_1 - st.pressure), std::abs(x.sigma_2 - st.pressure)) /
+          st.pressure;
+      done = err < st.stress_tolerance && x.unbalanced < st.unbalanced_force_ratio;
+      fraction = std::clamp(1.0 - err, 0.0, 1.0);
+      break;
+    }
+    case StageType::biaxial_shear:
+      done = x.axial_strain >= st.max_axial_strain;
+      fraction = x.axial_strain / st.max_axial_strain;
+      break;
+    }
+    if (progress)
+      progress(st.name, std::clamp(fraction, 0.0, 1.0));
+    if (!std::isfinite(x.sigma_1) || !std::isfinite(x.void_ratio))
+      throw Error("stage '" + st.name + "' became numerically unstable (non-finite stress)",
+                  "lower dem.time_step_safety or the stage's strain rate", "stage");
+    if (done)
+    {
+      r.reached = true;
+      break;
+    }
+  }
+  engine_.set_boundary_velocity_gradient(Mat2::Zero());
+  if (lower_friction)
+    engine_.set_friction_coefficient(scene_.effects.friction->coefficient);
+  r.cycles = engine_.diagnostics().cycles - first;
+  r.void_ratio_end = x.void_ratio;
+  r.sigma_1_end = x.sigma_1;
+  r.sigma_2_end = x.sigma_2;
+  return r;
+}
+
+ShearSummary summarize_shear(const std::vector<StageSample>& samples, int stage)
+{
+  std::vector<const StageSample*> s;
+  for (const StageSample& x : samples)
+    if (x.stage == stage)
+      s.push_back(&x);
+  require(!s.empty(), "no samples for the shear stage", "", "stage");
+  ShearSummary out;
+  out.void_ratio_start = s.front()->void_ratio;
+  for (const StageSample* x : s)
+  {
+    if (x->deviatoric > out.peak_deviatoric)
+    {
+      out.peak_deviatoric = x->deviatoric;
+      out.axial_strain_at_peak = x->axial_strain;
+    }
+    out.max_friction_angle = std::max(out.max_friction_angle, x->friction_angle);
+    out.max_volumetric_strain = std::max(out.max_volumetric_strain, x->volumetric_strain);
+  }
+  out.final_volumetric_strain = s.back()->volumetric_strain;
+  const double from = 0.9 * s.back()->axial_strain;
+  double q = 0.0, phi = 0.0;
+  int n = 0;
+  for (const StageSample* x : s)
+    if (x->axial_strain >= from)
+    {
+      q += x->deviatoric;
+      phi += x->friction_angle;
+      ++n;
+    }
+  out.residual_deviatoric = n ? q / n : 0.0;
+  out.residual_friction_angle = n ? phi / n : 0.0;
+  return out;
+}
+
+} // namespace rubble
