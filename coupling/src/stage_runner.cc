@@ -98,7 +98,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
       l(1, 1) = servo_rate(x.sigma_1, st.pressure, kHydrostaticMaxRate);
       break;
     case StageType::biaxial_shear:
-      l(0, 0) = servo_rate(x.sigma_2, st.confining_pressure, st.axial_strain_rate);
+      l(0, 0) = servo_rate(x.sigma_2, st.confining_pressure,
+                           kLateralRateFactor * st.axial_strain_rate);
       l(1, 1) = -st.axial_strain_rate;
       break;
     }

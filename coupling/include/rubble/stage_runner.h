@@ -14,7 +14,8 @@
 ///
 /// Stress control is a proportional servo on the boundary's strain rate:
 ///   rate = -max_rate * clamp(kServoGain * (target - sigma) / target, -1, 1)   (1/s),
-/// with max_rate the stage's strain rate (hydrostatic: kHydrostaticMaxRate).
+/// with max_rate kHydrostaticMaxRate (hydrostatic) or kLateralRateFactor times the axial
+/// strain rate (the horizontal servo of biaxial shear).
 
 #include "rubble/dem_engine.h"
 #include "rubble/scene_def.h"
@@ -65,6 +66,11 @@ inline constexpr double kServoGain = 10.0;
 /// The largest boundary strain rate of a hydrostatic stage, 1/s. Reason: keeps the inertial
 /// number of the loading below 1e-3 at 0.5 MPa for the paper's 35-57 mm grains.
 inline constexpr double kHydrostaticMaxRate = 0.2;
+/// The horizontal servo of biaxial shear may strain up to this many times faster than the
+/// axial strain rate. Reason: a dense assembly dilates, and its lateral strain rate then
+/// exceeds the axial one (up to about 2x at the peak); a servo capped below that loses the
+/// confining pressure.
+inline constexpr double kLateralRateFactor = 5.0;
 /// DEM cycles between two checks of a stage's target and two samples of the curves.
 inline constexpr int kCheckInterval = 50;
 

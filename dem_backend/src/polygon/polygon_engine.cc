@@ -77,6 +77,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     generation_.push_back(0);
     alive_.push_back(0);
     fixed_.push_back(0);
+    smooth_.push_back(0);
     material_.push_back(0);
     position_.emplace_back(0.0, 0.0);
     velocity_.emplace_back(0.0, 0.0);
@@ -101,6 +102,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   const ConvexPolygon& s = def.shape;
   alive_[i] = 1;
   fixed_[i] = def.fixed ? 1 : 0;
+  smooth_[i] = 0;
   material_[i] = def.material;
   position_[i] = s.centroid();
   velocity_[i] = def.velocity;
@@ -433,7 +435,7 @@ void PolygonEngine::compute_contact_forces()
     }
     c.normal_force = fn;
 
-    if (tangential)
+    if (tangential && !smooth_[i] && !smooth_[j])
     {
       while (p < previous_.size() && previous_[p].key < key)
         ++p;
@@ -682,6 +684,8 @@ void PolygonEngine::set_boundary(BoundaryType type)
     walls_[1] = wall(x1, y0 - t, x1 + t, y1 + t); // right
     walls_[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
     walls_[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
+    for (std::uint32_t w : walls_)
+      smooth_[w] = 1;
     update_world_geometry();
   }
 }

@@ -33,8 +33,9 @@
 ///   convex polygon through their centres. Each boundary particle's velocity along its
 ///   outward normal (bisector of the adjacent boundary edges) is prescribed by the velocity
 ///   gradient; along the ring it moves freely, as under a frictionless ring;
-/// - servo walls: four fixed rectangles against the assembly's bounding box; each moves
-///   along its normal with the velocity gradient.
+/// - servo walls: four fixed, frictionless rectangles against the assembly's bounding box
+///   (smooth platens, as in a laboratory biaxial test); each moves along its normal with the
+///   velocity gradient.
 
 #include "rubble/dem_engine.h"
 #include "rubble/geometry/overlap.h"
@@ -119,6 +120,7 @@ private:
   // Per slot (data-oriented arrays; a free slot has alive_ == 0).
   std::vector<std::uint32_t> generation_;
   std::vector<unsigned char> alive_, fixed_;
+  std::vector<unsigned char> smooth_;  ///< frictionless particle (the servo walls)
   std::vector<int> material_;
   std::vector<Vec2> position_, velocity_, force_;
   std::vector<double> angle_, angular_velocity_, torque_;
