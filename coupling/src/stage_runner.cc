@@ -9,11 +9,25 @@ namespace rubble
 {
 namespace
 {
-/// Rate of a proportional servo that drives `sigma` to `target` (extension positive).
-double servo_rate(double sigma, double target, double max_rate)
+/// A proportional-integral servo that drives a stress to its target by the boundary's strain
+/// rate (extension positive). The integral term removes the steady offset that a purely
+/// proportional servo needs to keep a dilating sample expanding.
+class Servo
 {
-  return -max_rate * std::clamp(kServoGain * (target - sigma) / target, -1.0, 1.0);
-}
+public:
+  Servo(double target, double max_rate) : target_(target), max_rate_(max_rate) {}
+  double rate(double sigma)
+  {
+    const double error = (target_ - sigma) / target_;
+    integral_ =
+        std::clamp(integral_ + error / kServoIntegralChecks, -1.0 / kServoGain, 1.0 / kServoGain);
+    return -max_rate_ * std::clamp(kServoGain * (error + integral_), -1.0, 1.0);
+  }
+
+private:
+  double target_, max_rate_;
+  double integral_ = 0.0;
+};
 
 } // namespace
 
@@ -82,6 +96,11 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
 
   StageSample x = measure(index, start);
   samples.push_back(x);
+  const double confining = st.type == StageType::hydrostatic ? st.pressure : st.confining_pressure;
+  const double lateral_max = st.type == StageType::hydrostatic
+                                 ? kHydrostaticMaxRate
+                                 : kLateralRateFactor * st.axial_strain_rate;
+  Servo servo_x(confining, lateral_max), servo_y(confining, kHydrostaticMaxRate);
   while (engine_.diagnostics().cycles - first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
@@ -94,12 +113,11 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     case StageType::relax:
       break;
     case StageType::hydrostatic:
-      l(0, 0) = servo_rate(x.sigma_2, st.pressure, kHydrostaticMaxRate);
-      l(1, 1) = servo_rate(x.sigma_1, st.pressure, kHydrostaticMaxRate);
+      l(0, 0) = servo_x.rate(x.sigma_2);
+      l(1, 1) = servo_y.rate(x.sigma_1);
       break;
     case StageType::biaxial_shear:
-      l(0, 0) = servo_rate(x.sigma_2, st.confining_pressure,
-                           kLateralRateFactor * st.axial_strain_rate);
+      l(0, 0) = servo_x.rate(x.sigma_2);
       l(1, 1) = -st.axial_strain_rate;
       break;
     }

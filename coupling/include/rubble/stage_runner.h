@@ -12,8 +12,9 @@
 /// the boundary polygon against its state at the start of that stage: axial strain
 /// (H0 - H) / H0, volumetric (areal) strain (A0 - A) / A0.
 ///
-/// Stress control is a proportional servo on the boundary's strain rate:
-///   rate = -max_rate * clamp(kServoGain * (target - sigma) / target, -1, 1)   (1/s),
+/// Stress control is a proportional-integral servo on the boundary's strain rate:
+///   e = (target - sigma) / target,  I <- I + e / kServoIntegralChecks  (each check),
+///   rate = -max_rate * clamp(kServoGain * (e + I), -1, 1)   (1/s),
 /// with max_rate kHydrostaticMaxRate (hydrostatic) or kLateralRateFactor times the axial
 /// strain rate (the horizontal servo of biaxial shear).
 
@@ -63,6 +64,10 @@ struct StageReport
 /// rate. Reason: high enough that the stress settles within a few tenths of the tolerance,
 /// low enough not to oscillate for the soft contacts of Table 2.
 inline constexpr double kServoGain = 10.0;
+/// Checks over which the servo's integral term acts (its integral time, in checks). Reason:
+/// 20 checks of 50 cycles are several wave transits of a 1000-grain sample, slow enough
+/// not to fight the proportional term, fast enough to remove the offset within 1 % strain.
+inline constexpr double kServoIntegralChecks = 20.0;
 /// The largest boundary strain rate of a hydrostatic stage, 1/s. Reason: keeps the inertial
 /// number of the loading below 1e-3 at 0.5 MPa for the paper's 35-57 mm grains.
 inline constexpr double kHydrostaticMaxRate = 0.2;
@@ -72,7 +77,7 @@ inline constexpr double kHydrostaticMaxRate = 0.2;
 /// confining pressure.
 inline constexpr double kLateralRateFactor = 5.0;
 /// DEM cycles between two checks of a stage's target and two samples of the curves.
-inline constexpr int kCheckInterval = 50;
+inline constexpr int kCheckInterval = 25;
 
 class StageRunner
 {

@@ -583,12 +583,20 @@ AssemblyStress PolygonEngine::assembly_stress() const
 {
   // sigma = -(1/A) sum over free particles p and their contacts c of (x_c - x_p) (x) f_c,
   // compression positive; A = the boundary's area, or that of the particles' envelope.
+  // With the rubber ring, contacts between two boundary particles are left out: the ring
+  // prescribes their normal motion, so those forces are the ring's internal (membrane)
+  // forces along the boundary, not stress carried by the assembly. (Counting them inflated
+  // the lateral stress at the top and bottom, and the servo then under-confined the sample:
+  // a 150-grain test gave phi_max 16 degrees with them, 29 without, 35 with walls.)
   Mat2 sum = Mat2::Zero();
   for (const Contact& c : contacts_)
   {
     const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
     const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
     const Vec2 f = c.normal_force * c.normal + c.tangential_force; // on j
+    // Contacts between two boundary particles are the ring's own, not the assembly's.
+    if (on_ring_[i] && on_ring_[j])
+      continue;
     if (!fixed_[j])
       sum += (c.point - position_[j]) * f.transpose();
     if (!fixed_[i])

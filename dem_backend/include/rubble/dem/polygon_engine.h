@@ -120,7 +120,7 @@ private:
   // Per slot (data-oriented arrays; a free slot has alive_ == 0).
   std::vector<std::uint32_t> generation_;
   std::vector<unsigned char> alive_, fixed_;
-  std::vector<unsigned char> smooth_;  ///< frictionless particle (the servo walls)
+  std::vector<unsigned char> smooth_; ///< frictionless particle (the servo walls)
   std::vector<int> material_;
   std::vector<Vec2> position_, velocity_, force_;
   std::vector<double> angle_, angular_velocity_, torque_;
