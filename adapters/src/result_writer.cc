@@ -229,6 +229,17 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     write_particles_vtk(set, out.path("particles.vtk"));
     files.push_back("particles.csv");
     files.push_back("particles.vtk");
+    if (!report.final_shapes.empty())
+    {
+      ParticleSet final_set;
+      final_set.shapes = report.final_shapes;
+      final_set.material = report.final_material;
+      final_set.type.assign(report.final_shapes.size(), -1);
+      write_particles_csv(final_set, out.path("particles_final.csv"));
+      write_particles_vtk(final_set, out.path("particles_final.vtk"));
+      files.push_back("particles_final.csv");
+      files.push_back("particles_final.vtk");
+    }
   }
   if (scene.particles.source == ParticleSource::generator)
     files.push_back("grading.csv");
@@ -255,6 +266,20 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
       std::fprintf(stderr, "rubble: warning: no plots: %s\n", failure.c_str());
       j["plots"] = failure;
     }
+  }
+  if (scene.output.plots && !report.stages.empty())
+  {
+    const std::string failure = run_plot_script("plot_biaxial.py", out.staging_dir());
+    if (failure.empty())
+    {
+      bool shear = false;
+      for (const StageReport& st : report.stages)
+        shear |= st.type == StageType::biaxial_shear;
+      if (shear)
+        files.push_back("biaxial.png");
+    }
+    else
+      std::fprintf(stderr, "rubble: warning: no biaxial plot: %s\n", failure.c_str());
   }
   j["files"] = files;
   std::ofstream f = open(out.path("summary.json"));

@@ -44,7 +44,7 @@ std::unique_ptr<dem::PolygonEngine> dense_pile(int n_particles, int settle_steps
 
 static void BM_DensePile1194(benchmark::State& state)
 {
-  static std::unique_ptr<dem::PolygonEngine> engine = dense_pile(1194, 6000);
+  static std::unique_ptr<dem::PolygonEngine> engine = dense_pile(1194, 20000);
   const int batch = 100;
   for (auto _ : state)
     engine->step(batch);

@@ -152,3 +152,31 @@ TEST(Cli, HelpAndBadCommands)
   EXPECT_EQ(version.status, 0);
   EXPECT_NE(version.output.find("deal.II 9.4"), std::string::npos) << version.output;
 }
+
+TEST(Cli, EveryExampleSceneIsValid)
+{
+  int n = 0;
+  for (const auto& e : fs::recursive_directory_iterator(RUBBLE_EXAMPLES))
+    if (e.path().extension() == ".toml")
+    {
+      const Result r = rubble("check " + e.path().string());
+      EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.output;
+      ++n;
+    }
+  EXPECT_GE(n, 5);
+}
+
+TEST(Cli, StagedRunWritesCurvesAndFinalPolygons)
+{
+  const fs::path d = temp_dir("staged");
+  const std::string scene = std::string(RUBBLE_EXAMPLES) + "/../tests/data/reduced_biaxial.toml";
+  const Result r = rubble("run " + scene + " --out " + (d / "out").string() +
+                          " --set particles.count=40 --set stage[3].max_axial_strain_percent=1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(d / "out" / "curves.csv"));
+  EXPECT_TRUE(fs::exists(d / "out" / "particles_final.csv"));
+  const std::string summary = read(d / "out" / "summary.json");
+  EXPECT_NE(summary.find("\"dem_engine\": \"polygon\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("max_friction_angle_deg"), std::string::npos) << summary;
+  fs::remove_all(d);
+}
