@@ -103,6 +103,7 @@ struct DemDiagnostics
 /// Average stress of the assembly (Love-Weber, sum of f (x) l over the area), Pa.
 /// Compression positive, as in soil mechanics. sigma_1 >= sigma_2 are its principal values.
 /// The area is the boundary's when there is one, else the convex envelope of the particles.
+/// An engine may average it over the steps of its last step() call (the polygon engine does).
 struct AssemblyStress
 {
   Mat2 tensor = Mat2::Zero();

@@ -241,6 +241,11 @@ ConvexPolygon PolygonEngine::shape(ParticleId id) const
 void PolygonEngine::step(int n_cycles)
 {
   require(n_cycles >= 0, "step: negative number of cycles", "", kWhere);
+  if (n_cycles > 0)
+  {
+    stress_accumulator_.setZero();
+    stress_steps_ = 0;
+  }
   for (int k = 0; k < n_cycles; ++k)
   {
     update_world_geometry();
@@ -250,6 +255,8 @@ void PolygonEngine::step(int n_cycles)
       drive_walls();
     find_candidate_pairs();
     compute_contact_forces();
+    stress_accumulator_ += stress_sum();
+    ++stress_steps_;
     integrate();
     ++cycles_;
   }
@@ -579,29 +586,49 @@ void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
   }
 }
 
-AssemblyStress PolygonEngine::assembly_stress() const
+Mat2 PolygonEngine::stress_sum() const
 {
-  // sigma = -(1/A) sum over free particles p and their contacts c of (x_c - x_p) (x) f_c,
-  // compression positive; A = the boundary's area, or that of the particles' envelope.
-  // With the rubber ring, contacts between two boundary particles are left out: the ring
-  // prescribes their normal motion, so those forces are the ring's internal (membrane)
-  // forces along the boundary, not stress carried by the assembly. (Counting them inflated
-  // the lateral stress at the top and bottom, and the servo then under-confined the sample:
-  // a 150-grain test gave phi_max 16 degrees with them, 29 without, 35 with walls.)
   Mat2 sum = Mat2::Zero();
+  if (boundary_ == BoundaryType::rubber_ring)
+  {
+    // The stress the ring applies: sum over boundary particles p of (x_p - c) (x) R_p, with
+    // R_p = -(f_p . n_p) n_p the ring's normal reaction (it balances the normal part of the
+    // contact force f_p on p, which is what the ring takes away in integrate()).
+    // A Love-Weber sum over the contacts would also count the forces between boundary
+    // particles along the ring (the ring's own membrane forces) and the tangential balance
+    // of the boundary particles: it gave phi_max 14.5 degrees for 1194 grains at 2 MPa where
+    // servo walls give 25; this form gives 24.
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i] && on_ring_[i])
+      {
+        Vec2 f = force_[i];
+        if (def_.effects.gravity)
+          f -= mass_[i] * def_.effects.gravity->acceleration;
+        const Vec2& n = ring_normal_[i];
+        sum += (position_[i] - ring_centre_) * (-f.dot(n) * n).transpose();
+      }
+    return sum;
+  }
+  // Love-Weber: sum over free particles p and their contacts c of (x_c - x_p) (x) f_c.
   for (const Contact& c : contacts_)
   {
     const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
     const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
     const Vec2 f = c.normal_force * c.normal + c.tangential_force; // on j
-    // Contacts between two boundary particles are the ring's own, not the assembly's.
-    if (on_ring_[i] && on_ring_[j])
-      continue;
     if (!fixed_[j])
       sum += (c.point - position_[j]) * f.transpose();
     if (!fixed_[i])
       sum -= (c.point - position_[i]) * f.transpose();
   }
+  return sum;
+}
+
+AssemblyStress PolygonEngine::assembly_stress() const
+{
+  // sigma = -(1/A) sym(sum), compression positive, averaged over the steps of the last
+  // step() call (a snapshot of a few hundred grains fluctuates by several %); A = the
+  // boundary's area, or the particles' convex envelope.
+  const Mat2 sum = stress_steps_ > 0 ? Mat2(stress_accumulator_ / stress_steps_) : stress_sum();
   const double area = enclosed_area();
   AssemblyStress s;
   if (area <= 0.0)

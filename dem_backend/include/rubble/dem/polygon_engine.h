@@ -112,6 +112,7 @@ private:
   void update_ring();
   void drive_walls();
   double enclosed_area() const;
+  Mat2 stress_sum() const;
 
   PolygonEngineDef def_;
   double friction_ = 0.0; ///< mu, 0 without [effects.friction]
@@ -152,6 +153,10 @@ private:
   std::vector<Vec2> hull_points_;
   std::vector<std::uint32_t> hull_owner_;
   std::vector<std::size_t> hull_, hull_order_;
+
+  // Stress sums of the steps of the last step() call, for a time-averaged stress.
+  Mat2 stress_accumulator_ = Mat2::Zero();
+  int stress_steps_ = 0;
 
   // Contacts of this step (sorted by key) and of the previous step.
   std::vector<Contact> contacts_, previous_;
