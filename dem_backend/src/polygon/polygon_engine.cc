@@ -677,6 +677,18 @@ DemDiagnostics PolygonEngine::diagnostics() const
 
 double PolygonEngine::enclosed_area() const
 {
+  if (boundary_ == BoundaryType::rubber_ring)
+  {
+    // The ring polygon's area, computed as boundary_state() does, without the solid-area
+    // intersections that boundary_state() also makes.
+    if (ring_polygon_.size() < 3)
+      return 0.0;
+    const Vec2 o = ring_polygon_.front();
+    double a2 = 0.0;
+    for (std::size_t k = 0; k < ring_polygon_.size(); ++k)
+      a2 += cross(ring_polygon_[k] - o, ring_polygon_[(k + 1) % ring_polygon_.size()] - o);
+    return 0.5 * a2;
+  }
   if (boundary_ != BoundaryType::none)
     return boundary_state().area;
   std::vector<Vec2> points;
