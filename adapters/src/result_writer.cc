@@ -216,6 +216,32 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         << x.coordination << ',' << x.unbalanced << ',' << x.kinetic_energy << '\n';
   }
 
+  if (!report.networks.empty())
+  {
+    // The paper's force classes (Fig. 21): weak <= 7 kN, moderate 7-50 kN, strong > 50 kN.
+    constexpr double kWeak = 7e3, kStrong = 50e3;
+    std::ofstream c = open(out.path("force_network.csv"));
+    c << "stage,axial_strain_percent,x_a_m,y_a_m,x_b_m,y_b_m,normal_force_kn\n";
+    nlohmann::ordered_json nets = nlohmann::ordered_json::array();
+    for (const NetworkSnapshot& net : report.networks)
+    {
+      int weak = 0, moderate = 0, strong = 0;
+      for (const NetworkEdge& e : net.edges)
+      {
+        c << report.stages[static_cast<std::size_t>(net.stage)].name << ','
+          << net.axial_strain * 100.0 << ',' << e.a.x() << ',' << e.a.y() << ',' << e.b.x() << ','
+          << e.b.y() << ',' << e.normal_force * 1e-3 << '\n';
+        (e.normal_force <= kWeak ? weak : e.normal_force <= kStrong ? moderate : strong)++;
+      }
+      nets.push_back({{"axial_strain_percent", net.axial_strain * 100.0},
+                      {"contacts", net.edges.size()},
+                      {"weak_le_7kn", weak},
+                      {"moderate_7_50kn", moderate},
+                      {"strong_gt_50kn", strong}});
+    }
+    j["force_networks"] = nets;
+  }
+
   j["effects_declared"] = declared_effects(scene.effects);
   j["built"] = {
       {"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
@@ -245,6 +271,8 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     files.push_back("grading.csv");
   if (!report.stages.empty())
     files.push_back("curves.csv");
+  if (!report.networks.empty())
+    files.push_back("force_network.csv");
 
   // summary.json first without plots, so that the plot script can read it.
   {
@@ -277,6 +305,8 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         shear |= st.type == StageType::biaxial_shear;
       if (shear)
         files.push_back("biaxial.png");
+      if (!report.networks.empty())
+        files.push_back("force_network.png");
     }
     else
       std::fprintf(stderr, "rubble: warning: no biaxial plot: %s\n", failure.c_str());

@@ -339,6 +339,44 @@ public:
     target = point(*n, key, unit);
   }
 
+  /// An array of numbers, each in `range` (scene units).
+  void reals(const std::string& key, std::vector<double>& target, Unit unit, Range range,
+             const std::string& doc)
+  {
+    const toml::node* n = lookup(
+        key,
+        [&]
+        {
+          std::string t = "[";
+          for (std::size_t i = 0; i < target.size(); ++i)
+            t += (i ? ", " : "") + number_text(target[i] / unit.to_si);
+          return t + "]";
+        },
+        std::string("[numbers], ") + unit.name, range.text(), doc);
+    if (!n)
+      return;
+    const auto a = n->as_array();
+    if (!a)
+      fail(*n, key, std::string("must be an array of numbers, got ") + type_name(*n),
+           "write for example " + key + " = [0, 5, 10]");
+    target.clear();
+    for (const toml::node& e : *a)
+    {
+      double v = 0.0;
+      if (auto i = e.as_integer())
+        v = static_cast<double>(i->get());
+      else if (auto f = e.as_floating_point())
+        v = f->get();
+      else
+        fail(e, key, std::string("has an element that is ") + type_name(e),
+             "every element is a number");
+      if (!std::isfinite(v) || !range.contains(v))
+        fail(e, key, "has " + number_text(v) + ", outside the allowed range " + range.text(),
+             "give values in " + range.text() + " (" + unit.name + ")");
+      target.push_back(v * unit.to_si);
+    }
+  }
+
   /// An array of [x, y] points, e.g. the vertices of a polygon.
   void points(const std::string& key, std::vector<Vec2>& target, Unit unit, const std::string& doc,
               bool required = false)
@@ -831,6 +869,10 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
             o.boolean("polygons", s.output.polygons,
                       "particle polygons as particles.csv and particles.vtk (ParaView)");
             o.boolean("plots", s.output.plots, "PNG plots (Debian's python3-matplotlib)");
+            o.reals(
+                "force_network_strains_percent", s.output.force_network_strains, kPercent,
+                closed(0.0, 100.0),
+                "axial strains of a biaxial shear at which the contact-force network is written");
           });
   r.finish();
 }

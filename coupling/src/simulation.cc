@@ -29,6 +29,37 @@ void Simulation::check() const
   }
 }
 
+namespace
+{
+NetworkSnapshot network_of(const DemEngine& dem, int stage, double axial_strain)
+{
+  NetworkSnapshot n;
+  n.stage = stage;
+  n.axial_strain = axial_strain;
+  std::vector<ParticleState> states;
+  dem.particle_states(states);
+  std::vector<ContactLoad> loads;
+  dem.contact_loads(loads);
+  auto find = [&](ParticleId id) -> const ParticleState*
+  {
+    const auto it = std::lower_bound(states.begin(), states.end(), id,
+                                     [](const ParticleState& s, ParticleId v) { return s.id < v; });
+    return it != states.end() && it->id == id ? &*it : nullptr;
+  };
+  for (const ContactLoad& l : loads)
+  {
+    if (!(l.particle < l.partner))
+      continue; // each contact once
+    const ParticleState* a = find(l.particle);
+    const ParticleState* b = find(l.partner);
+    if (!a || !b || a->fixed || b->fixed)
+      continue;
+    n.edges.push_back({a->position, b->position, l.force.norm()});
+  }
+  return n;
+}
+} // namespace
+
 RunReport Simulation::run(const ProgressFn& progress)
 {
   check();
@@ -59,7 +90,25 @@ RunReport Simulation::run(const ProgressFn& progress)
     dem->set_boundary(scene_.boundary.type);
     StageRunner runner(*dem, scene_);
     for (std::size_t k = 0; k < scene_.stages.size(); ++k)
-      report.stages.push_back(runner.run(static_cast<int>(k), report.samples, progress));
+    {
+      // Force networks of a shear stage, when its axial strain first reaches each of the
+      // requested strains.
+      std::size_t next = 0;
+      std::vector<double> wanted = scene_.output.force_network_strains;
+      std::sort(wanted.begin(), wanted.end());
+      auto on_sample = [&](const StageSample& x)
+      {
+        if (scene_.stages[k].type != StageType::biaxial_shear)
+          return;
+        if (next < wanted.size() && x.axial_strain >= wanted[next])
+        {
+          while (next < wanted.size() && x.axial_strain >= wanted[next])
+            ++next;
+          report.networks.push_back(network_of(*dem, static_cast<int>(k), x.axial_strain));
+        }
+      };
+      report.stages.push_back(runner.run(static_cast<int>(k), report.samples, progress, on_sample));
+    }
     std::vector<ParticleState> states;
     dem->particle_states(states);
     for (const ParticleState& st : states)

@@ -71,7 +71,8 @@ StageSample StageRunner::measure(int stage, const BoundaryState& start) const
   return x;
 }
 
-StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const Progress& progress)
+StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const Progress& progress,
+                             const std::function<void(const StageSample&)>& on_sample)
 {
   const StageDef& st = scene_.stages[static_cast<std::size_t>(index)];
   StageReport r;
@@ -96,6 +97,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
 
   StageSample x = measure(index, start);
   samples.push_back(x);
+  if (on_sample)
+    on_sample(x);
   const double confining = st.type == StageType::hydrostatic ? st.pressure : st.confining_pressure;
   const double lateral_max = st.type == StageType::hydrostatic
                                  ? kHydrostaticMaxRate
@@ -126,6 +129,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     engine_.step(static_cast<int>(std::min<std::int64_t>(kCheckInterval, left)));
     x = measure(index, start);
     samples.push_back(x);
+    if (on_sample)
+      on_sample(x);
 
     double fraction = 0.0;
     bool done = false;

@@ -176,6 +176,8 @@ struct OutputDef
 {
   bool polygons = true; ///< write the particle polygons (CSV and VTK for ParaView)
   bool plots = true;    ///< write PNG plots (needs Debian's python3-matplotlib)
+  /// Axial strains (1) of a biaxial shear at which the contact-force network is written.
+  std::vector<double> force_network_strains{0.0, 0.05, 0.10, 0.15};
 };
 
 struct SceneDef

@@ -23,6 +23,21 @@ namespace rubble
 /// Progress of a run: stage name and fraction done in [0, 1].
 using ProgressFn = std::function<void(const std::string& stage, double fraction)>;
 
+/// One contact of a force-network snapshot: the branch between two particle centres.
+struct NetworkEdge
+{
+  Vec2 a{0.0, 0.0}, b{0.0, 0.0}; ///< m, the two centres
+  double normal_force = 0.0;     ///< N, magnitude of the contact force
+};
+
+/// The contact-force network of a biaxial shear at one axial strain.
+struct NetworkSnapshot
+{
+  int stage = 0;
+  double axial_strain = 0.0; ///< 1
+  std::vector<NetworkEdge> edges;
+};
+
 struct RunReport
 {
   ParticleSet particles; ///< as generated (before any stage)
@@ -31,6 +46,7 @@ struct RunReport
   std::vector<int> final_material;
   std::vector<StageSample> samples; ///< measured every kCheckInterval cycles
   std::vector<StageReport> stages;
+  std::vector<NetworkSnapshot> networks; ///< at OutputDef::force_network_strains
   std::int64_t dem_cycles = 0;
   double time_step = 0.0;    ///< s
   double solid_area = 0.0;   ///< m^2, sum of particle areas

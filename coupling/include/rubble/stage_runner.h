@@ -88,7 +88,8 @@ public:
   StageRunner(DemEngine& engine, const SceneDef& scene);
 
   /// Runs stage `index` of the scene; appends its samples to `samples`.
-  StageReport run(int index, std::vector<StageSample>& samples, const Progress& progress = {});
+  StageReport run(int index, std::vector<StageSample>& samples, const Progress& progress = {},
+                  const std::function<void(const StageSample&)>& on_sample = {});
 
 private:
   StageSample measure(int stage, const BoundaryState& start) const;
