@@ -1,14 +1,15 @@
-# rubble_adapters: file formats. The scene reader (TOML), the writers (JSON, CSV, VTK, and
-# later HDF5/XDMF), the plot scripts (plots/, matplotlib) and the `rubble` command line.
+# rubble_adapters: file formats. The scene reader (TOML), the writers (JSON, CSV, VTK,
+# HDF5 + XDMF), the plot scripts (plots/, matplotlib) and the `rubble` command line.
 add_library(rubble_adapters
   src/scene_reader.cc
   src/result_writer.cc
   src/staged_output.cc
+  src/hdf5_writer.cc
 )
 target_include_directories(rubble_adapters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_adapters
   PUBLIC rubble_core rubble_coupling
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json rubble_warnings)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json HDF5::HDF5 rubble_warnings)
 target_compile_definitions(rubble_adapters PRIVATE
   RUBBLE_VERSION="${PROJECT_VERSION}"
   RUBBLE_PLOTS_DIR="${RUBBLE_PLOTS_DIR}")

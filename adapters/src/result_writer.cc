@@ -1,6 +1,7 @@
 #include "rubble/io/result_writer.h"
 
 #include "rubble/error.h"
+#include "rubble/io/hdf5_writer.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -272,7 +273,12 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
   if (!report.stages.empty())
     files.push_back("curves.csv");
   if (!report.networks.empty())
+  {
     files.push_back("force_network.csv");
+    write_hdf5_results(report, out.path("results.h5"), "results.h5", out.path("results.xdmf"));
+    files.push_back("results.h5");
+    files.push_back("results.xdmf");
+  }
 
   // summary.json first without plots, so that the plot script can read it.
   {

@@ -56,6 +56,14 @@ NetworkSnapshot network_of(const DemEngine& dem, int stage, double axial_strain)
       continue;
     n.edges.push_back({a->position, b->position, l.force.norm()});
   }
+  n.time = static_cast<double>(dem.diagnostics().cycles) * dem.time_step();
+  for (const ParticleState& st : states)
+    if (!st.fixed)
+    {
+      n.shapes.push_back(dem.shape(st.id));
+      n.velocity.push_back(st.velocity);
+      n.angle.push_back(st.angle);
+    }
   return n;
 }
 } // namespace

@@ -1,5 +1,5 @@
 # The command line, run as users run it: exit status, messages, files written or not.
-rubble_test(test_cli SOURCES test_cli.cc LIBS rubble_core)
+rubble_test(test_cli SOURCES test_cli.cc LIBS rubble_core HDF5::HDF5)
 target_compile_definitions(test_cli PRIVATE RUBBLE_EXE="$<TARGET_FILE:rubble>"
                                             RUBBLE_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(test_cli rubble)

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
@@ -178,5 +179,46 @@ TEST(Cli, StagedRunWritesCurvesAndFinalPolygons)
   const std::string summary = read(d / "out" / "summary.json");
   EXPECT_NE(summary.find("\"dem_engine\": \"polygon\""), std::string::npos) << summary;
   EXPECT_NE(summary.find("max_friction_angle_deg"), std::string::npos) << summary;
+
+  // results.h5: the first frame's polygons, rebuilt from the XDMF mixed topology, have the
+  // particles' total area (rigid motion conserves it), as summary.json states it.
+  ASSERT_TRUE(fs::exists(d / "out" / "results.xdmf"));
+  const hid_t f = H5Fopen((d / "out" / "results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  auto read_all = [&](const char* name, hid_t type, auto& v)
+  {
+    const hid_t set = H5Dopen2(f, name, H5P_DEFAULT);
+    const hid_t space = H5Dget_space(set);
+    v.resize(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+    H5Dread(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(space);
+    H5Dclose(set);
+  };
+  std::vector<double> xy;
+  std::vector<long long> topo;
+  read_all("/frame_000/vertices", H5T_NATIVE_DOUBLE, xy);
+  read_all("/frame_000/topology", H5T_NATIVE_LLONG, topo);
+  H5Fclose(f);
+  double area = 0.0;
+  int polygons = 0;
+  for (std::size_t k = 0; k < topo.size();)
+  {
+    ASSERT_EQ(topo[k], 3) << "polygon cell type";
+    const long long n = topo[k + 1];
+    for (long long v = 0; v < n; ++v)
+    {
+      const std::size_t a = static_cast<std::size_t>(topo[k + 2 + v]);
+      const std::size_t b = static_cast<std::size_t>(topo[k + 2 + (v + 1) % n]);
+      area += 0.5 * (xy[2 * a] * xy[2 * b + 1] - xy[2 * b] * xy[2 * a + 1]);
+    }
+    k += static_cast<std::size_t>(n) + 2;
+    ++polygons;
+  }
+  EXPECT_EQ(polygons, 40);
+  const std::size_t at = summary.find("\"solid_area_m2\": ");
+  ASSERT_NE(at, std::string::npos);
+  const double solid = std::stod(summary.substr(at + 17));
+  // Reason: each polygon was rotated and moved by the DEM; its area is kept to rounding.
+  EXPECT_NEAR(area, solid, 1e-9 * solid);
   fs::remove_all(d);
 }

@@ -30,12 +30,16 @@ struct NetworkEdge
   double normal_force = 0.0;     ///< N, magnitude of the contact force
 };
 
-/// The contact-force network of a biaxial shear at one axial strain.
+/// The state of a biaxial shear at one axial strain: particles and contact-force network.
 struct NetworkSnapshot
 {
   int stage = 0;
   double axial_strain = 0.0; ///< 1
+  double time = 0.0;         ///< s, simulated
   std::vector<NetworkEdge> edges;
+  std::vector<ConvexPolygon> shapes; ///< m, world coordinates, free particles
+  std::vector<Vec2> velocity;        ///< m/s
+  std::vector<double> angle;         ///< rad
 };
 
 struct RunReport
