@@ -786,9 +786,9 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                    "contact normal stiffness");
             d.real("tangential_stiffness_n_m", s.dem.tangential_stiffness, kNPerM, non_negative(),
                    "contact tangential stiffness");
-            d.real(
-                "time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 1.0),
-                "time step = safety x sqrt(m_min / k_n); above 1 the explicit scheme is unstable");
+            d.real("time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 0.5),
+                   "time step = safety x sqrt(m_min / k_n); beyond 0.5 the explicit scheme is not "
+                   "reliably stable for dense assemblies (measured: 0.8 never becomes static)");
           });
 
   r.table(

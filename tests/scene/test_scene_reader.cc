@@ -152,7 +152,7 @@ TEST(SceneErrors, OutOfRangeValueGivesTheRange)
 {
   const Error e = error_of("[dem]\ntime_step_safety = 1.5\n");
   EXPECT_EQ(e.where(), "s.toml:2:20");
-  EXPECT_NE(e.problem().find("outside the allowed range (0, 1]"), std::string::npos);
+  EXPECT_NE(e.problem().find("outside the allowed range (0, 0.5]"), std::string::npos);
   const Error neg = error_of("[[material]]\nucs_mpa = -5\n");
   EXPECT_NE(neg.problem().find("'material[0].ucs_mpa'"), std::string::npos);
 }

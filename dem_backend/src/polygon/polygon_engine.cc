@@ -17,6 +17,14 @@ constexpr const char* kWhere = "dem (polygon engine)";
 /// (a convex hull of all vertices) then costs under a tenth of a step.
 constexpr int kRingRefreshSteps = 10;
 
+/// The largest time-step safety factor accepted. Reason: central differences need
+/// omega_max dt < 2. A grain with Z contacts vibrates up to about sqrt(Z) times faster than
+/// one spring of k_n on m_min (Z ~ 4 in a dense assembly), and rotation of elongated grains
+/// faster still, so the limit on the safety factor is about 0.7; measured on the reduced
+/// biaxial test, 0.8 no longer reaches a static state while 0.4 does (README, accuracy
+/// against time).
+constexpr double kMaxTimeStepSafety = 0.5;
+
 inline std::uint64_t pair_key(std::uint32_t i, std::uint32_t j)
 {
   return (static_cast<std::uint64_t>(i) << 32) | j;
@@ -39,10 +47,10 @@ PolygonEngineDef PolygonEngineDef::from_scene(const SceneDef& scene)
 PolygonEngine::PolygonEngine(const PolygonEngineDef& def) : def_(def)
 {
   const DemDef& d = def_.dem;
-  if (!(d.time_step_safety > 0.0 && d.time_step_safety <= 1.0))
+  if (!(d.time_step_safety > 0.0 && d.time_step_safety <= kMaxTimeStepSafety))
     throw Error("the time-step safety factor " + std::to_string(d.time_step_safety) +
                     " is beyond the stability limit of the explicit scheme (it must be in "
-                    "(0, 1]: the step is safety x sqrt(m_min / k_n))",
+                    "(0, 0.5]: the step is safety x sqrt(m_min / k_n))",
                 "use dem.time_step_safety = 0.2 (the default) or smaller", kWhere);
   require(d.normal_stiffness > 0.0, "the normal stiffness must be positive",
           "set dem.normal_stiffness_n_m, e.g. 2e7 (Table 2)", kWhere);
