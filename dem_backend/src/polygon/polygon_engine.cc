@@ -99,6 +99,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     inv_inertia_.push_back(0.0);
     area_.push_back(0.0);
     polar_.push_back(0.0);
+    radius_.push_back(0.0);
     vertex_begin_.push_back(0);
     vertex_count_.push_back(0);
     box_.emplace_back();
@@ -120,6 +121,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   torque_[i] = 0.0;
   area_[i] = s.area();
   polar_[i] = s.polar_moment();
+  radius_[i] = s.circumradius();
   mass_[i] = m.density * s.area() * def_.dem.thickness;
   inertia_[i] = m.density * s.polar_moment() * def_.dem.thickness;
   inv_mass_[i] = def.fixed ? 0.0 : 1.0 / mass_[i];
@@ -369,8 +371,14 @@ void PolygonEngine::find_candidate_pairs()
           for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q)
           {
             const std::uint32_t j = cell_items_[q];
-            if (j > i && !(fixed_[i] && fixed_[j]) && box_[i].overlaps(box_[j]))
-              pairs_.push_back(pair_key(i, j));
+            if (j <= i || (fixed_[i] && fixed_[j]) || !box_[i].overlaps(box_[j]))
+              continue;
+            // Bounding circles: a cheaper test than the overlap that rejects most pairs
+            // whose boxes touch diagonally.
+            const double reach = radius_[i] + radius_[j];
+            if ((position_[i] - position_[j]).squaredNorm() > reach * reach)
+              continue;
+            pairs_.push_back(pair_key(i, j));
           }
         }
     }

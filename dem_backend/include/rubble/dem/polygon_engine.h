@@ -127,6 +127,7 @@ private:
   std::vector<double> angle_, angular_velocity_, torque_;
   std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;
   std::vector<double> area_, polar_; ///< m^2, m^4 of the shape
+  std::vector<double> radius_;       ///< m, largest distance from the centroid to a vertex
   std::vector<std::uint32_t> vertex_begin_, vertex_count_;
   std::vector<Vec2> local_vertices_; ///< body frame, centroid at origin
   std::vector<Vec2> world_vertices_; ///< same layout, updated each step
