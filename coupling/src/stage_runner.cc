@@ -104,15 +104,6 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
                                  ? kHydrostaticMaxRate
                                  : kLateralRateFactor * st.axial_strain_rate;
   Servo servo_x(confining, lateral_max), servo_y(confining, kHydrostaticMaxRate);
-  // A boundary that presses by itself (the rubber ring) takes the pressure directly; walls
-  // need the servo.
-  const bool direct = engine_.boundary_takes_pressure();
-  if (direct)
-  {
-    const bool hydro = st.type == StageType::hydrostatic;
-    const bool shear = st.type == StageType::biaxial_shear;
-    engine_.set_boundary_pressure(Vec2(confining, confining), {hydro || shear, hydro});
-  }
   while (engine_.diagnostics().cycles - first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
@@ -125,15 +116,11 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     case StageType::relax:
       break;
     case StageType::hydrostatic:
-      if (!direct)
-      {
-        l(0, 0) = servo_x.rate(x.sigma_2);
-        l(1, 1) = servo_y.rate(x.sigma_1);
-      }
+      l(0, 0) = servo_x.rate(x.sigma_2);
+      l(1, 1) = servo_y.rate(x.sigma_1);
       break;
     case StageType::biaxial_shear:
-      if (!direct)
-        l(0, 0) = servo_x.rate(x.sigma_2);
+      l(0, 0) = servo_x.rate(x.sigma_2);
       l(1, 1) = -st.axial_strain_rate;
       break;
     }
@@ -184,8 +171,6 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     }
   }
   engine_.set_boundary_velocity_gradient(Mat2::Zero());
-  if (direct)
-    engine_.set_boundary_pressure(Vec2::Zero(), {false, false});
   if (lower_friction)
     engine_.set_friction_coefficient(scene_.effects.friction->coefficient);
   r.cycles = engine_.diagnostics().cycles - first;

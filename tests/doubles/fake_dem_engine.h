@@ -43,12 +43,6 @@ public:
   void set_boundary_velocity_gradient(const Mat2& l) override { gradient_ = l; }
   BoundaryState boundary_state() const override { return boundary_; }
   const Mat2& boundary_velocity_gradient() const { return gradient_; }
-  void set_boundary_pressure(const Vec2& p, const std::array<bool, 2>& a) override
-  {
-    pressure_ = p;
-    active_ = a;
-  }
-  bool boundary_takes_pressure() const override { return true; }
 
   /// Scripted loads: reported by contact_loads() while both particles are alive.
   void script_contact(ParticleId a, ParticleId b, const Vec2& point, const Vec2& force_on_a);
@@ -78,8 +72,6 @@ private:
   double friction_ = 0.0;
   BoundaryState boundary_;
   Mat2 gradient_ = Mat2::Zero();
-  Vec2 pressure_ = Vec2::Zero();
-  std::array<bool, 2> active_{false, false};
   int steps_ = 0;
 };
 

@@ -19,7 +19,6 @@
 #include "rubble/particle_id.h"
 #include "rubble/scene_def.h"
 
-#include <array>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -166,14 +165,6 @@ public:
   /// velocity of each boundary particle; walls: the velocity of each wall.
   virtual void set_boundary_velocity_gradient(const Mat2& velocity_gradient) = 0;
   virtual BoundaryState boundary_state() const = 0;
-  /// Stress control applied by the boundary itself, where it can (the rubber ring, a
-  /// flexible membrane): on each axis marked `active` (0 = x, 1 = y) the boundary presses
-  /// with `pressure` (Pa, compression positive) instead of following the velocity gradient.
-  /// @pre boundary_takes_pressure().
-  virtual void set_boundary_pressure(const Vec2& pressure, const std::array<bool, 2>& active) = 0;
-  /// True if set_boundary_pressure() is supported; otherwise stress control must be a servo
-  /// on the velocity gradient (servo walls).
-  virtual bool boundary_takes_pressure() const = 0;
 };
 
 } // namespace rubble

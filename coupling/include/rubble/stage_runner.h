@@ -12,9 +12,7 @@
 /// the boundary polygon against its state at the start of that stage: axial strain
 /// (H0 - H) / H0, volumetric (areal) strain (A0 - A) / A0.
 ///
-/// Stress control: a boundary that presses by itself (DemEngine::boundary_takes_pressure,
-/// the rubber ring) is given the pressure directly. Otherwise (servo walls) it is a
-/// proportional-integral servo on the boundary's strain rate:
+/// Stress control is a proportional-integral servo on the boundary's strain rate:
 ///   e = (target - sigma) / target,  I <- I + e / kServoIntegralChecks  (each check),
 ///   rate = -max_rate * clamp(kServoGain * (e + I), -1, 1)   (1/s),
 /// with max_rate kHydrostaticMaxRate (hydrostatic) or kLateralRateFactor times the axial

@@ -105,10 +105,8 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     box_.emplace_back();
     on_ring_.push_back(0);
     ring_normal_.emplace_back(0.0, 0.0);
-    ring_length_.push_back(0.0);
   }
   on_ring_[i] = 0;
-  ring_length_[i] = 0.0;
   const MaterialDef& m = def_.materials[static_cast<std::size_t>(def.material)];
   const ConvexPolygon& s = def.shape;
   alive_[i] = 1;
@@ -491,14 +489,6 @@ void PolygonEngine::compute_contact_forces()
     c.touching = true;
     contacts_.push_back(c);
   }
-
-  // The ring's membrane pressure on the driven boundary particles.
-  if (boundary_ == BoundaryType::rubber_ring && (pressure_active_[0] || pressure_active_[1]))
-    for (std::uint32_t i = 0; i < alive_.size(); ++i)
-      if (alive_[i] && ring_length_[i] > 0.0)
-        for (int a = 0; a < 2; ++a)
-          if (pressure_active_[a])
-            force_[i][a] -= pressure_[a] * ring_length_[i] * def_.dem.thickness * ring_normal_[i][a];
 }
 
 void PolygonEngine::integrate()
@@ -513,19 +503,9 @@ void PolygonEngine::integrate()
     {
       Vec2 f = force_[i];
       double t = torque_[i];
-      // A driven boundary particle follows the velocity gradient along the strain-controlled
-      // axis that is its normal's larger component (the ring carries that load).
-      int platen = -1;
-      if (ring_length_[i] > 0.0)
-      {
-        const Vec2& n = ring_normal_[i];
-        const int a = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
-        if (!pressure_active_[a])
-        {
-          platen = a;
-          f[a] = 0.0;
-        }
-      }
+      // On the ring the normal load is carried by the ring: only the rest moves the particle.
+      if (on_ring_[i])
+        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
       if (alpha > 0.0)
       {
         // Cundall's local damping: oppose the motion with a fraction of the force that
@@ -543,8 +523,13 @@ void PolygonEngine::integrate()
       }
       velocity_[i] += f * (inv_mass_[i] * dt);
       angular_velocity_[i] += t * inv_inertia_[i] * dt;
-      if (platen >= 0)
-        velocity_[i][platen] = (gradient_ * (position_[i] - ring_centre_))[platen];
+      if (on_ring_[i])
+      {
+        // The ring prescribes the normal velocity; the tangential one is free.
+        const Vec2& n = ring_normal_[i];
+        const double vn = (gradient_ * (position_[i] - ring_centre_)).dot(n);
+        velocity_[i] += (vn - velocity_[i].dot(n)) * n;
+      }
     }
     position_[i] += velocity_[i] * dt;
     angle_[i] += angular_velocity_[i] * dt;
@@ -619,10 +604,28 @@ void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
 
 Mat2 PolygonEngine::stress_sum() const
 {
-  // Love-Weber: sum over free particles p and their contacts c of (x_c - x_p) (x) f_c.
-  // Boundary loads (the ring's pressure and platen reactions) act at the particles'
-  // centroids and have no arm.
   Mat2 sum = Mat2::Zero();
+  if (boundary_ == BoundaryType::rubber_ring)
+  {
+    // The stress the ring applies: sum over boundary particles p of (x_p - c) (x) R_p, with
+    // R_p = -(f_p . n_p) n_p the ring's normal reaction (it balances the normal part of the
+    // contact force f_p on p, which is what the ring takes away in integrate()).
+    // A Love-Weber sum over the contacts would also count the forces between boundary
+    // particles along the ring (the ring's own membrane forces) and the tangential balance
+    // of the boundary particles: it gave phi_max 14.5 degrees for 1194 grains at 2 MPa where
+    // servo walls give 25; this form gives 24.
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i] && on_ring_[i])
+      {
+        Vec2 f = force_[i];
+        if (def_.effects.gravity)
+          f -= mass_[i] * def_.effects.gravity->acceleration;
+        const Vec2& n = ring_normal_[i];
+        sum += (position_[i] - ring_centre_) * (-f.dot(n) * n).transpose();
+      }
+    return sum;
+  }
+  // Love-Weber: sum over free particles p and their contacts c of (x_c - x_p) (x) f_c.
   for (const Contact& c : contacts_)
   {
     const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
@@ -671,14 +674,8 @@ DemDiagnostics PolygonEngine::diagnostics() const
       // The ring carries a boundary particle's normal load: only its tangential part and
       // its torque can be unbalanced.
       Vec2 f = force_[i];
-      if (ring_length_[i] > 0.0)
-      {
-        // The platen carries a driven particle's load along its axis.
-        const Vec2& n = ring_normal_[i];
-        const int a = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
-        if (!pressure_active_[a])
-          f[a] = 0.0;
-      }
+      if (on_ring_[i])
+        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
       resultant += f.norm();
     }
   double contact = 0.0;
@@ -763,17 +760,6 @@ void PolygonEngine::set_boundary_velocity_gradient(const Mat2& velocity_gradient
   gradient_ = velocity_gradient;
 }
 
-void PolygonEngine::set_boundary_pressure(const Vec2& pressure, const std::array<bool, 2>& active)
-{
-  require(boundary_takes_pressure(),
-          "this boundary cannot apply a pressure (only the rubber ring can)",
-          "control the stress of servo walls with a servo on the velocity gradient", kWhere);
-  require(pressure.allFinite() && pressure.minCoeff() >= 0.0,
-          "the boundary pressure must be finite and >= 0", "", kWhere);
-  pressure_ = pressure;
-  pressure_active_ = active;
-}
-
 void PolygonEngine::update_ring()
 {
   steps_since_ring_ = 0;
@@ -782,7 +768,6 @@ void PolygonEngine::update_ring()
   for (std::uint32_t i = 0; i < alive_.size(); ++i)
   {
     on_ring_[i] = 0;
-    ring_length_[i] = 0.0;
     if (!alive_[i] || fixed_[i])
       continue;
     for (std::uint32_t v = 0; v < vertex_count_[i]; ++v)
@@ -825,25 +810,23 @@ void PolygonEngine::update_ring()
   }
   ring_centre_ = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
 
-  // Outward normals: radial for boundary particles inside the polygon's edges (they are not
-  // driven); for the polygon's vertices see below.
+  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
+  // the radial direction for the others.
   for (std::uint32_t i = 0; i < alive_.size(); ++i)
     if (alive_[i] && on_ring_[i])
     {
       const Vec2 r = position_[i] - ring_centre_;
       ring_normal_[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
     }
-  // Polygon vertices: the outward normal of the polygon at the particle, from the
-  // consistent nodal load of a uniform pressure p on the polygon's two adjacent edges,
-  // F = -p t w with w = perp(next - prev) / 2 (exact for Love-Weber: sum x (x) w = A I).
   for (std::size_t k = 0; k < n && n >= 3; ++k)
   {
-    const Vec2 d = ring_polygon_[(k + 1) % n] - ring_polygon_[(k + n - 1) % n];
-    const Vec2 w = 0.5 * Vec2(d.y(), -d.x());
-    const std::uint32_t owner = hull_owner_[hull_[k]];
-    ring_length_[owner] = w.norm();
-    if (w.norm() > 0.0)
-      ring_normal_[owner] = w / w.norm();
+    const Vec2& prev = ring_polygon_[(k + n - 1) % n];
+    const Vec2& here = ring_polygon_[k];
+    const Vec2& next = ring_polygon_[(k + 1) % n];
+    const Vec2 e1 = here - prev, e2 = next - here;
+    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
+    if (bisector.norm() > 0.0)
+      ring_normal_[hull_owner_[hull_[k]]] = bisector / bisector.norm();
   }
 }
 

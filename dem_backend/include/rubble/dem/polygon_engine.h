@@ -30,23 +30,17 @@
 /// Boundaries (set_boundary):
 /// - rubber ring (the paper's): every kRingRefreshSteps the boundary particles are found as
 ///   the owners of the vertices of the convex envelope of all particles; the boundary is the
-///   convex polygon through their centres, and the particles at its vertices are driven.
-///   A driven particle is a flexible membrane's point: on a stress-controlled axis the ring
-///   presses it with the pressure times the boundary length it stands for (half its two
-///   ring edges) and it moves freely; on a strain-controlled axis, if that axis is its
-///   outward normal's larger component (the top and bottom for y, the sides for x), its
-///   velocity along the axis follows the velocity gradient, as under a platen;
+///   convex polygon through their centres. Each boundary particle's velocity along its
+///   outward normal (bisector of the adjacent boundary edges) is prescribed by the velocity
+///   gradient; along the ring it moves freely, as under a frictionless ring;
 /// - servo walls: four fixed, frictionless rectangles against the assembly's bounding box
 ///   (smooth platens, as in a laboratory biaxial test); each moves along its normal with the
-///   velocity gradient; stress control is a servo on the gradient (StageRunner).
-/// The assembly stress is Love-Weber over the contacts (averaged over the steps of a step()
-/// call), with the boundary polygon's area.
+///   velocity gradient.
 
 #include "rubble/dem_engine.h"
 #include "rubble/geometry/overlap.h"
 #include "rubble/scene_def.h"
 
-#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -89,11 +83,6 @@ public:
   void set_boundary(BoundaryType type) override;
   void set_boundary_velocity_gradient(const Mat2& velocity_gradient) override;
   BoundaryState boundary_state() const override;
-  void set_boundary_pressure(const Vec2& pressure, const std::array<bool, 2>& active) override;
-  bool boundary_takes_pressure() const override
-  {
-    return boundary_ == BoundaryType::rubber_ring;
-  }
 
   /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
   double mass(ParticleId id) const;
@@ -158,11 +147,6 @@ private:
   Mat2 gradient_ = Mat2::Zero();
   std::vector<unsigned char> on_ring_;
   std::vector<Vec2> ring_normal_;
-  /// m, length of boundary a driven boundary particle stands for (half its two ring edges);
-  /// 0 for boundary particles that are not vertices of the ring polygon.
-  std::vector<double> ring_length_;
-  Vec2 pressure_ = Vec2::Zero();
-  std::array<bool, 2> pressure_active_{false, false};
   std::vector<Vec2> ring_polygon_;
   Vec2 ring_centre_{0.0, 0.0};
   int steps_since_ring_ = 0;
