@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
@@ -121,6 +122,16 @@ const char* type_name(const toml::node& n)
   }
 }
 
+/// The value of a TOML integer or floating-point node, or nothing for any other node.
+std::optional<double> as_number(const toml::node& n)
+{
+  if (auto i = n.as_integer())
+    return static_cast<double>(i->get());
+  if (auto f = n.as_floating_point())
+    return f->get();
+  return std::nullopt;
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b)
 {
   std::vector<std::size_t> row(b.size() + 1);
@@ -219,14 +230,11 @@ public:
         range.text(), doc, required);
     if (!n)
       return;
-    double v = 0.0;
-    if (auto i = n->as_integer())
-      v = static_cast<double>(i->get());
-    else if (auto f = n->as_floating_point())
-      v = f->get();
-    else
+    const std::optional<double> number = as_number(*n);
+    if (!number)
       fail(*n, key, "must be a number in " + std::string(unit.name) + ", got " + type_name(*n),
            "write it as a number, for example " + key + " = " + number_text(target / unit.to_si));
+    const double v = *number;
     if (!std::isfinite(v) || !range.contains(v))
       fail(*n, key, "= " + number_text(v) + " is outside the allowed range " + range.text(),
            "give a value in " + range.text() + " (" + unit.name + ")");
@@ -362,14 +370,11 @@ public:
     target.clear();
     for (const toml::node& e : *a)
     {
-      double v = 0.0;
-      if (auto i = e.as_integer())
-        v = static_cast<double>(i->get());
-      else if (auto f = e.as_floating_point())
-        v = f->get();
-      else
+      const std::optional<double> number = as_number(e);
+      if (!number)
         fail(e, key, std::string("has an element that is ") + type_name(e),
              "every element is a number");
+      const double v = *number;
       if (!std::isfinite(v) || !range.contains(v))
         fail(e, key, "has " + number_text(v) + ", outside the allowed range " + range.text(),
              "give values in " + range.text() + " (" + unit.name + ")");
@@ -536,13 +541,11 @@ private:
     for (int i = 0; i < 2; ++i)
     {
       const toml::node& c = *a->get(static_cast<std::size_t>(i));
-      if (auto v = c.as_integer())
-        xy[i] = static_cast<double>(v->get());
-      else if (auto f = c.as_floating_point())
-        xy[i] = f->get();
-      else
+      const std::optional<double> number = as_number(c);
+      if (!number)
         fail(c, key, std::string("has a coordinate that is ") + type_name(c),
              "coordinates are numbers");
+      xy[i] = *number;
       if (!std::isfinite(xy[i]))
         fail(c, key, "has a coordinate that is not finite", "coordinates are finite numbers");
     }
