@@ -696,8 +696,11 @@ void read_stage(Reader& r, StageDef& s, int index)
          "isotropic compaction strain rate");
   r.real("target_void_ratio", s.target_void_ratio, kOne, positive(),
          "compaction stops at this void ratio (void area / solid area)");
-  r.real("compaction_friction", s.compaction_friction, kOne, any(),
-         "friction coefficient while compacting; negative: the scene's friction");
+  r.only_for({}, "");
+  r.real("friction", s.friction, kOne, any(),
+         "friction coefficient during this stage (restored after it); negative: the scene's "
+         "[effects.friction]. Preparing a loose sample with raised friction, or a dense one "
+         "with lowered friction, is the standard way to set the void ratio");
   r.only_for({"relax", "hydrostatic"}, type);
   r.real("unbalanced_force_ratio", s.unbalanced_force_ratio, kOne, positive(),
          "static when the mean unbalanced force over the mean contact force is below this");
@@ -933,6 +936,12 @@ void check_scene(const Context& ctx, const SceneDef& s)
     throw Error("the scene has loading stages but no boundary to apply them",
                 "add [boundary] with type = \"rubber_ring\" or \"servo_walls\"",
                 ctx.location_of("stage[0].type"));
+  for (std::size_t i = 0; i < s.stages.size(); ++i)
+    if (s.stages[i].friction >= 0.0 && !s.effects.friction)
+      throw Error("stage " + std::to_string(i + 1) +
+                      " sets a friction coefficient, but the scene has no friction",
+                  "declare [effects.friction] coefficient = ..., or remove the stage's friction",
+                  ctx.location_of("stage[" + std::to_string(i) + "].friction"));
 }
 
 // ---------------------------------------------------------------------------------------

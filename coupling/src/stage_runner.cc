@@ -10,24 +10,40 @@ namespace rubble
 namespace
 {
 /// A proportional-integral servo that drives a stress to its target by the boundary's strain
-/// rate (extension positive). The integral term removes the steady offset that a purely
-/// proportional servo needs to keep a dilating sample expanding.
+/// rate (extension positive). The stress error is turned into a strain error by the
+/// assembly's stiffness, and the proportional term corrects it over the response time; the
+/// integral term supplies the steady rate a dilating sample needs, without a standing error.
 class Servo
 {
 public:
   Servo(double target, double max_rate) : target_(target), max_rate_(max_rate) {}
-  double rate(double sigma)
+
+  /// @param stiffness Pa, the assembly's stiffness against this strain
+  /// @param response s, the servo's response time; @param dt s, the time since the last call
+  double rate(double sigma, double stiffness, double response, double dt)
   {
-    const double error = (target_ - sigma) / target_;
+    const double strain_error = (target_ - sigma) / stiffness; // > 0: compress
     integral_ =
-        std::clamp(integral_ + error / kServoIntegralChecks, -1.0 / kServoGain, 1.0 / kServoGain);
-    return -max_rate_ * std::clamp(kServoGain * (error + integral_), -1.0, 1.0);
+        std::clamp(integral_ + strain_error * dt / (response * kServoIntegralResponses * response),
+                   -max_rate_, max_rate_);
+    return -std::clamp(strain_error / response + integral_, -max_rate_, max_rate_);
   }
 
 private:
   double target_, max_rate_;
-  double integral_ = 0.0;
+  double integral_ = 0.0; ///< 1/s
 };
+
+/// The assembly's affine (Voigt) stiffness against a uniaxial strain, Pa: for contacts of
+/// stiffness k_n with branch vectors along their normals and an isotropic fabric,
+/// C_xxxx = k_n Z <n_x^4> d^2 N / (2 A t) = 3 Z k_n / (4 pi (1 + e) t). It overestimates the
+/// real stiffness (grains also move non-affinely), which keeps the servo on the slow side.
+double affine_stiffness(double normal_stiffness, double thickness, double coordination,
+                        double void_ratio)
+{
+  const double z = std::max(coordination, kServoMinCoordination);
+  return 3.0 * z * normal_stiffness / (4.0 * M_PI * (1.0 + std::max(void_ratio, 0.0)) * thickness);
+}
 
 } // namespace
 
@@ -82,15 +98,15 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
   const std::int64_t first = engine_.diagnostics().cycles;
   const double e0 = start.void_ratio();
 
-  // Lower friction while compacting (a standard way to reach a dense state), restored after.
-  const bool lower_friction = st.type == StageType::isotropic_compaction &&
-                              st.compaction_friction >= 0.0 && scene_.effects.friction;
-  if (lower_friction)
-    engine_.set_friction_coefficient(st.compaction_friction);
+  // A stage may change the friction (lowered to compact densely, raised to keep a sample
+  // loose: the standard ways to prepare a void ratio); it is restored after the stage.
+  const bool own_friction = st.friction >= 0.0 && scene_.effects.friction;
+  if (own_friction)
+    engine_.set_friction_coefficient(st.friction);
 
+  const double density = scene_.materials.front().density;
   if (st.type == StageType::biaxial_shear && mean_diameter_ > 0.0)
   {
-    const double density = scene_.materials.front().density;
     r.inertial_number =
         st.axial_strain_rate * mean_diameter_ * std::sqrt(density / st.confining_pressure);
   }
@@ -104,10 +120,19 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
                                  ? kHydrostaticMaxRate
                                  : kLateralRateFactor * st.axial_strain_rate;
   Servo servo_x(confining, lateral_max), servo_y(confining, kHydrostaticMaxRate);
+  const double dt_check = kCheckInterval * engine_.time_step();
   while (engine_.diagnostics().cycles - first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
     Mat2 l = Mat2::Zero();
+    // The servo's response time: kServoResponseTransits times the time a compression wave
+    // needs to cross the sample, so that the interior follows what the boundary does.
+    const BoundaryState b = engine_.boundary_state();
+    const double stiffness = affine_stiffness(scene_.dem.normal_stiffness, scene_.dem.thickness,
+                                              x.coordination, x.void_ratio);
+    const double wave_speed = std::sqrt(stiffness * (1.0 + std::max(x.void_ratio, 0.0)) / density);
+    const double response =
+        std::max(kServoResponseTransits * std::max(b.width, b.height) / wave_speed, dt_check);
     switch (st.type)
     {
     case StageType::isotropic_compaction:
@@ -116,11 +141,11 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     case StageType::relax:
       break;
     case StageType::hydrostatic:
-      l(0, 0) = servo_x.rate(x.sigma_2);
-      l(1, 1) = servo_y.rate(x.sigma_1);
+      l(0, 0) = servo_x.rate(x.sigma_2, stiffness, response, dt_check);
+      l(1, 1) = servo_y.rate(x.sigma_1, stiffness, response, dt_check);
       break;
     case StageType::biaxial_shear:
-      l(0, 0) = servo_x.rate(x.sigma_2);
+      l(0, 0) = servo_x.rate(x.sigma_2, stiffness, response, dt_check);
       l(1, 1) = -st.axial_strain_rate;
       break;
     }
@@ -171,7 +196,7 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     }
   }
   engine_.set_boundary_velocity_gradient(Mat2::Zero());
-  if (lower_friction)
+  if (own_friction)
     engine_.set_friction_coefficient(scene_.effects.friction->coefficient);
   r.cycles = engine_.diagnostics().cycles - first;
   r.void_ratio_end = x.void_ratio;

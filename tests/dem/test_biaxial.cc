@@ -40,24 +40,37 @@ TEST(ReducedBiaxial, ConfiningPressureHeldWhileSigma1RisesToAPeak)
       s.push_back(x);
   ASSERT_GT(s.size(), 50u);
 
-  // sigma_2 within 2 % of the confining pressure, as a running mean over 250 cycles:
-  // single snapshots of a 120-grain sample fluctuate by several %.
+  // sigma_2 within 2 % of the confining pressure while sigma_1 rises to its peak, as a running
+  // mean over 250 cycles: single snapshots of a 120-grain sample fluctuate by several %.
+  // After the peak a sample this small fails in slip events that drop sigma_1 by 10-20 %
+  // within a millisecond, faster than a servo on the boundary can follow (measured: sigma_2
+  // down by 5 % for 250 cycles); there the bound is kPostPeakTolerance. Over the whole
+  // shear the servo leaves no bias: the mean is within kBiasTolerance.
   constexpr double kConfiningTolerance = 0.02;
+  constexpr double kPostPeakTolerance = 0.08;
+  constexpr double kBiasTolerance = 0.01;
   constexpr std::size_t kWindow = 250 / kCheckInterval;
+  const ShearSummary sum = summarize_shear(r.samples, shear);
+  double overall = 0.0;
+  for (const StageSample& x : s)
+    overall += x.sigma_2 / static_cast<double>(s.size());
+  EXPECT_NEAR(overall / p, 1.0, kBiasTolerance);
   for (std::size_t i = 0; i + kWindow <= s.size(); ++i)
   {
     double mean = 0.0;
     for (std::size_t k = i; k < i + kWindow; ++k)
       mean += s[k].sigma_2 / kWindow;
-    EXPECT_NEAR(mean / p, 1.0, kConfiningTolerance) << "at axial strain " << s[i].axial_strain;
+    const bool before_peak = s[i + kWindow - 1].axial_strain <= sum.axial_strain_at_peak;
+    EXPECT_NEAR(mean / p, 1.0, before_peak ? kConfiningTolerance : kPostPeakTolerance)
+        << "at axial strain " << s[i].axial_strain << (before_peak ? " (before" : " (after")
+        << " the peak at " << sum.axial_strain_at_peak << ")";
   }
 
   // sigma_1 rises to a peak: from sigma_2 at the start to a mobilized friction angle of
   // frictional angular grains (mu = 0.5, Table 2). The bounds are wide on purpose: a sample
   // this small has no sharp peak (its curve plateaus with fluctuations of a few degrees),
-  // and its boundary layer is a large part of it (measured: 19 degrees in the ring, 24
-  // between servo walls; 24-25 for 1194 grains). Without friction it gives about 10.
-  const ShearSummary sum = summarize_shear(r.samples, shear);
+  // and its boundary layer is a large part of it (measured: 30 degrees in the ring, 33
+  // between servo walls; 25-26 for 1194 grains at 12 %). Without friction it gives about 10.
   EXPECT_NEAR(s.front().deviatoric / p, 0.0, 0.05);
   EXPECT_GT(sum.max_friction_angle * kDeg, 15.0);
   EXPECT_LT(sum.max_friction_angle * kDeg, 45.0);

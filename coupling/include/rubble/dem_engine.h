@@ -161,8 +161,8 @@ public:
   /// placed against the assembly's bounding box. @pre no boundary was set before.
   virtual void set_boundary(BoundaryType type) = 0;
   /// The boundary moves with the velocity field v = L (x - centre), L in 1/s, extension
-  /// positive (L = -rate * I compresses isotropically). Rubber ring: prescribes the normal
-  /// velocity of each boundary particle; walls: the velocity of each wall.
+  /// positive (L = -rate * I compresses isotropically). Rubber ring: prescribes the velocity
+  /// of each boundary particle (both directions; rotation free); walls: each wall's velocity.
   virtual void set_boundary_velocity_gradient(const Mat2& velocity_gradient) = 0;
   virtual BoundaryState boundary_state() const = 0;
 };

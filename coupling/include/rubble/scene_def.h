@@ -87,8 +87,8 @@ struct StageDef
   std::int64_t max_cycles = 1000000; ///< DEM cycles at most (all stages)
   double strain_rate = 0.01;         ///< 1/s (isotropic_compaction)
   double target_void_ratio = 0.3;    ///< 1 (isotropic_compaction)
-  /// Friction coefficient while compacting (isotropic_compaction); < 0: the scene's friction.
-  double compaction_friction = -1.0;
+  /// Friction coefficient during the stage (all stages), restored after it; < 0: the scene's.
+  double friction = -1.0;
   double unbalanced_force_ratio = 1e-3; ///< 1, static when below (relax, hydrostatic)
   double pressure = 1.0e6;              ///< Pa (hydrostatic)
   double stress_tolerance = 0.01;       ///< 1, relative (hydrostatic, biaxial_shear)

@@ -12,11 +12,17 @@
 /// the boundary polygon against its state at the start of that stage: axial strain
 /// (H0 - H) / H0, volumetric (areal) strain (A0 - A) / A0.
 ///
-/// Stress control is a proportional-integral servo on the boundary's strain rate:
-///   e = (target - sigma) / target,  I <- I + e / kServoIntegralChecks  (each check),
-///   rate = -max_rate * clamp(kServoGain * (e + I), -1, 1)   (1/s),
+/// Stress control is a proportional-integral servo on the boundary's strain rate (extension
+/// positive), checked every kCheckInterval cycles:
+///   strain error  e = (target - sigma) / C,   C = 3 Z k_n / (4 pi (1 + e_void) t)
+///                 (the assembly's affine stiffness from the coordination number Z),
+///   response time T = kServoResponseTransits * sample size / sqrt(C (1 + e_void) / density),
+///   integral      I <- clamp(I + e dt / (kServoIntegralResponses T^2), -max, max),
+///   rate          = -clamp(e / T + I, -max_rate, max_rate)   (1/s),
 /// with max_rate kHydrostaticMaxRate (hydrostatic) or kLateralRateFactor times the axial
-/// strain rate (the horizontal servo of biaxial shear).
+/// strain rate (the horizontal servo of biaxial shear). Tying the servo to the time a wave
+/// needs to cross the sample is what keeps it from oscillating: the boundary's stress answers
+/// at once, the interior's only after a transit.
 
 #include "rubble/dem_engine.h"
 #include "rubble/scene_def.h"
@@ -60,14 +66,23 @@ struct StageReport
   double inertial_number = 0.0;
 };
 
-/// The proportional servo's gain (1): a 10 % stress error drives the boundary at the full
-/// rate. Reason: high enough that the stress settles within a few tenths of the tolerance,
-/// low enough not to oscillate for the soft contacts of Table 2.
-inline constexpr double kServoGain = 10.0;
-/// Checks over which the servo's integral term acts (its integral time, in checks). Reason:
-/// 20 checks of 50 cycles are several wave transits of a 1000-grain sample, slow enough
-/// not to fight the proportional term, fast enough to remove the offset within 1 % strain.
-inline constexpr double kServoIntegralChecks = 20.0;
+/// The servo's response time in wave transits of the sample (1). Reason: the interior of the
+/// sample follows the boundary after one transit; a servo faster than a few transits fights
+/// the waves it sends and oscillates (measured: +-25 % on sigma_2 at 1194 grains with a
+/// response of about one check).
+inline constexpr double kServoResponseTransits = 1.0;
+/// The shortest response time in check intervals (1). Reason: the servo sees the stress
+/// averaged over the last interval, one interval late; with a response of one interval it
+/// overshoots every check and settles into a period-2 limit cycle (measured: +-1 % on a
+/// 120-grain sample that never became static), with two it is damped.
+inline constexpr double kServoMinResponseChecks = 2.0;
+/// The integral time in response times (1). Reason: the integral supplies the lateral rate
+/// of a dilating sample, which changes as fast as the sample's state; measured on 120
+/// grains, one response time keeps sigma_2 within 1.5 % outside slip events, two lag by 3-7 %.
+inline constexpr double kServoIntegralResponses = 1.0;
+/// The smallest coordination number the stiffness estimate uses (1). Reason: a loose sample
+/// without contacts has no stiffness; the servo then moves at its rate limit anyway.
+inline constexpr double kServoMinCoordination = 1.0;
 /// The largest boundary strain rate of a hydrostatic stage, 1/s. Reason: keeps the inertial
 /// number of the loading below 1e-3 at 0.5 MPa for the paper's 35-57 mm grains.
 inline constexpr double kHydrostaticMaxRate = 0.2;

@@ -12,10 +12,21 @@ namespace
 {
 constexpr const char* kWhere = "dem (polygon engine)";
 
-/// Steps between two searches of the rubber ring's boundary particles. Reason: in 10 steps
-/// a particle moves about 10 dt v, far below its size, so the set changes little; the search
-/// (a convex hull of all vertices) then costs under a tenth of a step.
-constexpr int kRingRefreshSteps = 10;
+/// Steps between two searches of the rubber ring's boundary particles. Reason: in 25 steps
+/// a particle moves about 25 dt v, far below its size, so the set changes little, and the
+/// search (a convex hull of all vertices) costs a small fraction of a step. It equals the
+/// stage runner's check interval: each refresh jolts the ring a little, and with 10 steps
+/// the intervals held 2 or 3 refreshes in turn, which showed as a +-20 % alternation of the
+/// measured sigma_2 on 120 grains (9 % with 25).
+constexpr int kRingRefreshSteps = 25;
+
+/// The Verlet skin as a fraction of the smallest free particle's circumradius (1). Candidate
+/// pairs are found with the particles grown by the skin and kept until some particle has
+/// moved (translation plus rotation times its circumradius) by half the skin since: no pair
+/// can come into contact in between. Reason: 0.1 lets a grain of the biaxial test move for
+/// 50-100 steps at the shear rates used before the list is rebuilt, while the extra pairs it
+/// admits are rejected by a box test per step.
+constexpr double kVerletSkinFraction = 0.1;
 
 /// The largest time-step safety factor accepted. Reason: central differences need
 /// omega_max dt < 2. A grain with Z contacts vibrates up to about sqrt(Z) times faster than
@@ -104,7 +115,6 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     vertex_count_.push_back(0);
     box_.emplace_back();
     on_ring_.push_back(0);
-    ring_normal_.emplace_back(0.0, 0.0);
   }
   on_ring_[i] = 0;
   const MaterialDef& m = def_.materials[static_cast<std::size_t>(def.material)];
@@ -137,6 +147,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   }
   box_[i] = s.bounding_box();
   ++n_alive_;
+  pairs_stale_ = true;
   refresh_time_step();
   return ParticleId{i, generation_[i]};
 }
@@ -157,6 +168,7 @@ void PolygonEngine::remove_particle(ParticleId id)
   ++generation_[i];
   free_slots_.push_back(i);
   --n_alive_;
+  pairs_stale_ = true;
   // Compact the vertex pools when more than half of them is garbage.
   std::size_t live = 0;
   for (std::uint32_t k = 0; k < alive_.size(); ++k)
@@ -263,7 +275,8 @@ void PolygonEngine::step(int n_cycles)
       update_ring();
     if (boundary_ == BoundaryType::servo_walls)
       drive_walls();
-    find_candidate_pairs();
+    if (pairs_stale_ || moved_beyond_skin())
+      find_candidate_pairs();
     compute_contact_forces();
     stress_accumulator_ += stress_sum();
     ++stress_steps_;
@@ -300,11 +313,39 @@ PolygonView PolygonEngine::world_view(std::uint32_t i) const
                      position_[i]};
 }
 
+bool PolygonEngine::moved_beyond_skin() const
+{
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i])
+    {
+      const double d = (position_[i] - verlet_position_[i]).norm() +
+                       std::abs(angle_[i] - verlet_angle_[i]) * radius_[i];
+      if (d * d > limit2)
+        return true;
+    }
+  return false;
+}
+
 void PolygonEngine::find_candidate_pairs()
 {
   pairs_.clear();
   small_.clear();
   large_.clear();
+  pairs_stale_ = false;
+  double r_min = 0.0;
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+    if (alive_[i] && !fixed_[i])
+      r_min = r_min > 0.0 ? std::min(r_min, radius_[i]) : radius_[i];
+  skin_ = kVerletSkinFraction * r_min;
+  verlet_position_ = position_;
+  verlet_angle_ = angle_;
+  const double s = skin_;
+  auto near = [s](const Box2& a, const Box2& b)
+  {
+    return a.lower.x() <= b.upper.x() + s && b.lower.x() <= a.upper.x() + s &&
+           a.lower.y() <= b.upper.y() + s && b.lower.y() <= a.upper.y() + s;
+  };
   // Cell size: the largest extent of a free particle. Larger particles (floors, walls) are
   // tested against every particle instead of going into the grid.
   double h = 0.0;
@@ -371,11 +412,11 @@ void PolygonEngine::find_candidate_pairs()
           for (std::uint32_t q = cell_start_[c]; q < cell_start_[c + 1]; ++q)
           {
             const std::uint32_t j = cell_items_[q];
-            if (j <= i || (fixed_[i] && fixed_[j]) || !box_[i].overlaps(box_[j]))
+            if (j <= i || (fixed_[i] && fixed_[j]) || !near(box_[i], box_[j]))
               continue;
             // Bounding circles: a cheaper test than the overlap that rejects most pairs
             // whose boxes touch diagonally.
-            const double reach = radius_[i] + radius_[j];
+            const double reach = radius_[i] + radius_[j] + s;
             if ((position_[i] - position_[j]).squaredNorm() > reach * reach)
               continue;
             pairs_.push_back(pair_key(i, j));
@@ -391,7 +432,7 @@ void PolygonEngine::find_candidate_pairs()
       const bool j_large = box_[j].extent().maxCoeff() > h;
       if (j_large && j < l)
         continue; // that pair is found from j
-      if (box_[l].overlaps(box_[j]))
+      if (near(box_[l], box_[j]))
         pairs_.push_back(pair_key(std::min(l, j), std::max(l, j)));
     }
   std::sort(pairs_.begin(), pairs_.end());
@@ -421,6 +462,8 @@ void PolygonEngine::compute_contact_forces()
   {
     const std::uint32_t i = static_cast<std::uint32_t>(key >> 32);
     const std::uint32_t j = static_cast<std::uint32_t>(key & 0xffffffffu);
+    if (!box_[i].overlaps(box_[j]))
+      continue;
     intersect(world_view(i), world_view(j), overlap_);
     if (!overlap_.overlapping())
       continue;
@@ -503,9 +546,9 @@ void PolygonEngine::integrate()
     {
       Vec2 f = force_[i];
       double t = torque_[i];
-      // On the ring the normal load is carried by the ring: only the rest moves the particle.
+      // The ring carries a boundary particle's whole load: its velocity is prescribed.
       if (on_ring_[i])
-        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
+        f.setZero();
       if (alpha > 0.0)
       {
         // Cundall's local damping: oppose the motion with a fraction of the force that
@@ -523,13 +566,13 @@ void PolygonEngine::integrate()
       }
       velocity_[i] += f * (inv_mass_[i] * dt);
       angular_velocity_[i] += t * inv_inertia_[i] * dt;
+      // The ring prescribes a boundary particle's velocity, in both directions (the paper's
+      // "velocities per direction"): the homogeneous field of the velocity gradient. Its
+      // rotation stays free. Prescribing only the normal velocity (tangential motion free)
+      // was measured to let the boundary grains arch as a stiff hoop: phi_max 10 degrees
+      // for 1194 grains at 2 MPa where servo walls give 25; this form gives 26.
       if (on_ring_[i])
-      {
-        // The ring prescribes the normal velocity; the tangential one is free.
-        const Vec2& n = ring_normal_[i];
-        const double vn = (gradient_ * (position_[i] - ring_centre_)).dot(n);
-        velocity_[i] += (vn - velocity_[i].dot(n)) * n;
-      }
+        velocity_[i] = gradient_ * (position_[i] - ring_centre_);
     }
     position_[i] += velocity_[i] * dt;
     angle_[i] += angular_velocity_[i] * dt;
@@ -608,20 +651,16 @@ Mat2 PolygonEngine::stress_sum() const
   if (boundary_ == BoundaryType::rubber_ring)
   {
     // The stress the ring applies: sum over boundary particles p of (x_p - c) (x) R_p, with
-    // R_p = -(f_p . n_p) n_p the ring's normal reaction (it balances the normal part of the
-    // contact force f_p on p, which is what the ring takes away in integrate()).
-    // A Love-Weber sum over the contacts would also count the forces between boundary
-    // particles along the ring (the ring's own membrane forces) and the tangential balance
-    // of the boundary particles: it gave phi_max 14.5 degrees for 1194 grains at 2 MPa where
-    // servo walls give 25; this form gives 24.
+    // R_p = -f_p the ring's reaction (it balances the contact force f_p on p, which the ring
+    // takes away in integrate()). In equilibrium this equals the Love-Weber sum over all
+    // contacts; it is used because it is what the ring does, also while the sample moves.
     for (std::uint32_t i = 0; i < alive_.size(); ++i)
       if (alive_[i] && !fixed_[i] && on_ring_[i])
       {
         Vec2 f = force_[i];
         if (def_.effects.gravity)
           f -= mass_[i] * def_.effects.gravity->acceleration;
-        const Vec2& n = ring_normal_[i];
-        sum += (position_[i] - ring_centre_) * (-f.dot(n) * n).transpose();
+        sum -= (position_[i] - ring_centre_) * f.transpose();
       }
     return sum;
   }
@@ -671,11 +710,11 @@ DemDiagnostics PolygonEngine::diagnostics() const
       ++n_free;
       d.kinetic_energy += 0.5 * mass_[i] * velocity_[i].squaredNorm() +
                           0.5 * inertia_[i] * angular_velocity_[i] * angular_velocity_[i];
-      // The ring carries a boundary particle's normal load: only its tangential part and
-      // its torque can be unbalanced.
+      // The ring carries a boundary particle's load: only the free particles' forces can be
+      // unbalanced.
       Vec2 f = force_[i];
       if (on_ring_[i])
-        f -= f.dot(ring_normal_[i]) * ring_normal_[i];
+        f.setZero();
       resultant += f.norm();
     }
   double contact = 0.0;
@@ -809,25 +848,6 @@ void PolygonEngine::update_ring()
     m += c * (p + q);
   }
   ring_centre_ = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
-
-  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
-  // the radial direction for the others.
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
-    if (alive_[i] && on_ring_[i])
-    {
-      const Vec2 r = position_[i] - ring_centre_;
-      ring_normal_[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
-    }
-  for (std::size_t k = 0; k < n && n >= 3; ++k)
-  {
-    const Vec2& prev = ring_polygon_[(k + n - 1) % n];
-    const Vec2& here = ring_polygon_[k];
-    const Vec2& next = ring_polygon_[(k + 1) % n];
-    const Vec2 e1 = here - prev, e2 = next - here;
-    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
-    if (bisector.norm() > 0.0)
-      ring_normal_[hull_owner_[hull_[k]]] = bisector / bisector.norm();
-  }
 }
 
 void PolygonEngine::drive_walls()

@@ -23,16 +23,18 @@
 /// the axes (a rotated scene would not give rotated results), and a damping force of
 /// alpha |F| along v could exceed F's component along v and reverse the motion each step,
 /// so that particles jitter instead of coming to rest. [effects.gravity]: m g.
-/// Broad phase: a uniform grid rebuilt each step by counting sort (O(N), no allocation once
-/// grown); particles larger than a cell (floors, walls) are tested against all others.
+/// Broad phase: a Verlet list. A uniform grid built by counting sort (O(N), no allocation once
+/// grown) finds the pairs within a skin (kVerletSkinFraction of the smallest circumradius);
+/// the list is kept until some particle has moved by half the skin, and each step tests only
+/// its pairs' boxes. Particles larger than a cell (floors, walls) are tested against all.
 /// Persistent contacts are a list sorted by pair, merged each step with the new pairs.
 ///
 /// Boundaries (set_boundary):
 /// - rubber ring (the paper's): every kRingRefreshSteps the boundary particles are found as
 ///   the owners of the vertices of the convex envelope of all particles; the boundary is the
-///   convex polygon through their centres. Each boundary particle's velocity along its
-///   outward normal (bisector of the adjacent boundary edges) is prescribed by the velocity
-///   gradient; along the ring it moves freely, as under a frictionless ring;
+///   convex polygon through their centres. Each boundary particle's velocity is prescribed,
+///   in both directions, by the velocity gradient (the homogeneous field v = L (x - c));
+///   its rotation is free;
 /// - servo walls: four fixed, frictionless rectangles against the assembly's bounding box
 ///   (smooth platens, as in a laboratory biaxial test); each moves along its normal with the
 ///   velocity gradient.
@@ -105,6 +107,7 @@ private:
   std::uint32_t slot_of(ParticleId id) const;
   void update_world_geometry();
   void find_candidate_pairs();
+  bool moved_beyond_skin() const;
   void compute_contact_forces();
   void integrate();
   void refresh_time_step();
@@ -139,14 +142,18 @@ private:
   // Broad phase scratch (kept to avoid allocation).
   std::vector<std::uint32_t> small_, large_, cell_start_, cell_items_, cell_of_;
   std::vector<std::uint64_t> pairs_;
+  // Verlet list: pairs_ holds the pairs within skin_ when verlet_position_/_angle_ were taken.
+  std::vector<Vec2> verlet_position_;
+  std::vector<double> verlet_angle_;
+  double skin_ = 0.0; ///< m
+  bool pairs_stale_ = true;
 
   // Boundary. Rubber ring: the boundary particles (on_ring_) are those with a vertex on the
-  // convex envelope; their normal velocity follows the velocity gradient. Walls: four fixed
+  // convex envelope; their velocity follows the velocity gradient. Walls: four fixed
   // particles (left, right, bottom, top) driven by the velocity gradient.
   BoundaryType boundary_ = BoundaryType::none;
   Mat2 gradient_ = Mat2::Zero();
   std::vector<unsigned char> on_ring_;
-  std::vector<Vec2> ring_normal_;
   std::vector<Vec2> ring_polygon_;
   Vec2 ring_centre_{0.0, 0.0};
   int steps_since_ring_ = 0;
