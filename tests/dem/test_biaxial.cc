@@ -70,9 +70,10 @@ TEST(ReducedBiaxial, ConfiningPressureHeldWhileSigma1RisesToAPeak)
   // frictional angular grains (mu = 0.5, Table 2). The bounds are wide on purpose: a sample
   // this small has no sharp peak (its curve plateaus with fluctuations of a few degrees),
   // and its boundary layer is a large part of it (measured: 30 degrees in the ring, 33
-  // between servo walls; 25-26 for 1194 grains at 12 %). Without friction it gives about 10.
+  // between servo walls; 25-26 for 1194 grains at 12 %). Without friction the angular grains still
+  // interlock and it gives 19: the lower bound lies between, so that lost friction fails the test.
   EXPECT_NEAR(s.front().deviatoric / p, 0.0, 0.05);
-  EXPECT_GT(sum.max_friction_angle * kDeg, 15.0);
+  EXPECT_GT(sum.max_friction_angle * kDeg, 24.0);
   EXPECT_LT(sum.max_friction_angle * kDeg, 45.0);
   EXPECT_GT(sum.peak_deviatoric, 0.4 * p);
   // Contraction first (the paper's Fig. 19).

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace rubble
 {
@@ -56,6 +57,25 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   if (bp.lower.x() > bq.upper.x() + tol || bq.lower.x() > bp.upper.x() + tol ||
       bp.lower.y() > bq.upper.y() + tol || bq.lower.y() > bp.upper.y() + tol)
     return;
+  // Separating axis along the line of centres: a cheap test (no clipping) that rejects most
+  // pairs of nearby but separate polygons, as a broad phase hands them over. Only gaps wider
+  // than the tolerance are rejected, so that the result is the same as without the test.
+  {
+    const Vec2 d = q.centroid - p.centroid;
+    const double length = d.norm();
+    if (length > 0.0)
+    {
+      const Vec2 u = d / length;
+      double p_max = -std::numeric_limits<double>::infinity();
+      double q_min = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < p.n; ++i)
+        p_max = std::max(p_max, u.dot(p.vertices[i] - p.centroid));
+      for (std::size_t i = 0; i < q.n; ++i)
+        q_min = std::min(q_min, u.dot(q.vertices[i] - p.centroid));
+      if (q_min - p_max > tol)
+        return;
+    }
+  }
 
   // Work relative to a local origin, so that results do not depend on where the pair is.
   const Vec2 origin = 0.5 * (bp.lower + bp.upper);
