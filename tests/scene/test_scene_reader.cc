@@ -234,6 +234,17 @@ TEST(SceneErrors, StagesNeedABoundary)
   EXPECT_NE(e.problem().find("no boundary"), std::string::npos);
 }
 
+TEST(SceneErrors, StageFrictionNeedsTheFrictionEffect)
+{
+  const Error e = error_of(kStaged + "friction = 0.05\n");
+  EXPECT_NE(e.problem().find("no friction"), std::string::npos);
+  EXPECT_NE(e.where().find("s.toml:8:"), std::string::npos) << e.where();
+  // With [effects.friction] the same stage is valid and keeps its own coefficient.
+  const SceneDef s = read_scene_string(kStaged + "friction = 0.05\n[effects.friction]\n", "s.toml");
+  EXPECT_DOUBLE_EQ(s.stages[1].friction, 0.05);
+  EXPECT_LT(s.stages[0].friction, 0.0);
+}
+
 TEST(SceneErrors, GeneratorKeysDoNotApplyToExplicitParticles)
 {
   const Error e = error_of(R"([particles]
