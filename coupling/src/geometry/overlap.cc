@@ -15,12 +15,12 @@ namespace
 constexpr unsigned char kOnP = 1, kOnQ = 2, kShared = kOnP | kOnQ;
 
 /// Removes consecutive points closer than `tol` (also last against first), keeping the edge
-/// tag of the point that stays.
-void remove_repeats(std::vector<Vec2>& v, std::vector<unsigned char>& flag, double tol)
+/// tag of the point that stays. Returns the new number of points.
+std::size_t remove_repeats(Vec2* v, unsigned char* flag, std::size_t n, double tol)
 {
   const double tol2 = tol * tol;
   std::size_t k = 0;
-  for (std::size_t i = 0; i < v.size(); ++i)
+  for (std::size_t i = 0; i < n; ++i)
   {
     if (k > 0 && (v[i] - v[k - 1]).squaredNorm() <= tol2)
     {
@@ -32,13 +32,9 @@ void remove_repeats(std::vector<Vec2>& v, std::vector<unsigned char>& flag, doub
     flag[k] = flag[i];
     ++k;
   }
-  v.resize(k);
-  flag.resize(k);
-  while (v.size() > 1 && (v.back() - v.front()).squaredNorm() <= tol2)
-  {
-    v.pop_back();
-    flag.pop_back();
-  }
+  while (k > 1 && (v[k - 1] - v[0]).squaredNorm() <= tol2)
+    --k;
+  return k;
 }
 } // namespace
 
@@ -79,32 +75,43 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
 
   // Work relative to a local origin, so that results do not depend on where the pair is.
   const Vec2 origin = 0.5 * (bp.lower + bp.upper);
-  std::vector<Vec2>& subject = out.polygon;
-  std::vector<Vec2>& next = out.scratch;
+  // Clipping a convex polygon by a line adds at most one vertex: n + m + 1 bounds every
+  // stage. The buffers are sized once and filled by index (this is the DEM's inner loop).
+  const std::size_t cap = p.n + q.n + 1;
+  std::vector<Vec2>& subject_buffer = out.polygon;
+  std::vector<Vec2>& next_buffer = out.scratch;
   // Tag of edge i -> i+1: on p's boundary, on q's, or on both (a shared stretch).
-  std::vector<unsigned char>& flag = out.edge_tag;
-  std::vector<unsigned char>& next_flag = out.scratch_flags;
-  subject.clear();
-  flag.clear();
-  for (std::size_t i = 0; i < p.n; ++i)
+  std::vector<unsigned char>& flag_buffer = out.edge_tag;
+  std::vector<unsigned char>& next_flag_buffer = out.scratch_flags;
+  if (subject_buffer.size() < cap)
   {
-    subject.push_back(p.vertices[i] - origin);
-    flag.push_back(kOnP);
+    subject_buffer.resize(cap);
+    next_buffer.resize(cap);
+    flag_buffer.resize(cap);
+    next_flag_buffer.resize(cap);
+  }
+  Vec2* subject = subject_buffer.data();
+  Vec2* next = next_buffer.data();
+  unsigned char* flag = flag_buffer.data();
+  unsigned char* next_flag = next_flag_buffer.data();
+  std::size_t n = p.n;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    subject[i] = p.vertices[i] - origin;
+    flag[i] = kOnP;
   }
 
   // Sutherland-Hodgman: clip p by each edge line of q. Points within `tol` of a clip line
   // count as inside, so touching boundaries give a degenerate (zero-area) result, not a gap.
   const std::size_t m = q.n;
-  for (std::size_t j = 0; j < m && !subject.empty(); ++j)
+  for (std::size_t j = 0; j < m && n > 0; ++j)
   {
     const Vec2& qj = q.vertices[j];
     const Vec2& qk = q.vertices[j + 1 == m ? 0 : j + 1];
     const Vec2 a = qj - origin;
     const Vec2 edge = qk - qj;
     const double band = tol * edge.norm(); // tolerance on the unnormalised cross product
-    next.clear();
-    next_flag.clear();
-    const std::size_t n = subject.size();
+    std::size_t count = 0;
     double ds = cross(edge, subject[0] - a);
     for (std::size_t i = 0; i < n; ++i)
     {
@@ -114,10 +121,11 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
       const bool s_in = ds >= -band, e_in = de >= -band;
       if (s_in)
       {
-        next.push_back(s);
+        next[count] = s;
         // An edge that lies along the clip line is on q's boundary too.
         const bool along = std::abs(ds) <= band && std::abs(de) <= band;
-        next_flag.push_back(along ? static_cast<unsigned char>(flag[i] | kOnQ) : flag[i]);
+        next_flag[count] = along ? static_cast<unsigned char>(flag[i] | kOnQ) : flag[i];
+        ++count;
       }
       if (s_in != e_in)
       {
@@ -125,26 +133,37 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
         // band, the other beyond it); t leaves [0, 1] only when the point inside the band is
         // on the far side of the line, and then the crossing is that point itself.
         const double t = std::clamp(ds / (ds - de), 0.0, 1.0);
-        next.push_back(s + t * (e - s));
+        next[count] = s + t * (e - s);
         // Leaving: the edge from here runs along q's clip line. Entering: the rest of s->e.
-        next_flag.push_back(s_in ? kOnQ : flag[i]);
+        next_flag[count] = s_in ? kOnQ : flag[i];
+        ++count;
       }
       ds = de;
     }
-    remove_repeats(next, next_flag, tol);
-    subject.swap(next);
-    flag.swap(next_flag);
+    n = remove_repeats(next, next_flag, count, tol);
+    std::swap(subject, next);
+    std::swap(flag, next_flag);
   }
+  // The result lives in whichever buffer the last swap left it in; move it to out.polygon
+  // (and the tags to out.edge_tag) so that the rest reads one place.
+  if (subject != subject_buffer.data())
+  {
+    std::copy(subject, subject + n, subject_buffer.data());
+    std::copy(flag, flag + n, flag_buffer.data());
+  }
+  subject_buffer.resize(n);
 
-  if (subject.empty())
+  std::vector<Vec2>& poly = out.polygon;
+  const std::vector<unsigned char>& tags = out.edge_tag;
+  if (poly.empty())
     return;
   double twice_area = 0.0;
   Vec2 moment{0.0, 0.0};
-  const std::size_t k = subject.size();
+  const std::size_t k = poly.size();
   for (std::size_t i = 0; i < k; ++i)
   {
-    const Vec2& u = subject[i];
-    const Vec2& w = subject[i + 1 == k ? 0 : i + 1];
+    const Vec2& u = poly[i];
+    const Vec2& w = poly[i + 1 == k ? 0 : i + 1];
     const double c = cross(u, w);
     twice_area += c;
     moment += c * (u + w);
@@ -154,10 +173,10 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   {
     // Touching only: the mean of the touching points is the would-be contact point.
     Vec2 mean{0.0, 0.0};
-    for (const Vec2& u : subject)
+    for (const Vec2& u : poly)
       mean += u;
     out.centroid = origin + mean / static_cast<double>(k);
-    subject.clear();
+    poly.clear();
     return;
   }
   out.area = area;
@@ -169,24 +188,24 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   crossings.clear();
   std::size_t start = k;
   for (std::size_t i = 0; i < k && start == k; ++i)
-    if (flag[i] != kShared)
+    if (tags[i] != kShared)
       start = i;
   if (start < k)
   {
-    unsigned char last = flag[start];
+    unsigned char last = tags[start];
     std::size_t run = k; // first vertex of the current shared run, or k
     for (std::size_t step = 1; step <= k; ++step)
     {
       const std::size_t i = (start + step) % k;
-      if (flag[i] == kShared)
+      if (tags[i] == kShared)
       {
         if (run == k)
           run = i;
         continue;
       }
-      if (flag[i] != last)
-        crossings.push_back(run == k ? subject[i] : Vec2(0.5 * (subject[run] + subject[i])));
-      last = flag[i];
+      if (tags[i] != last)
+        crossings.push_back(run == k ? poly[i] : Vec2(0.5 * (poly[run] + poly[i])));
+      last = tags[i];
       run = k;
     }
   }
@@ -206,7 +225,7 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   if (!out.has_chord)
     out.chord_a = out.chord_b = out.centroid;
 
-  for (Vec2& u : subject)
+  for (Vec2& u : poly)
     u += origin;
 }
 
