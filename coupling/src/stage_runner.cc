@@ -64,7 +64,7 @@ StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(eng
   mean_diameter_ = n > 0 ? sum / n : 0.0;
 }
 
-StageSample StageRunner::measure(int stage, const BoundaryState& start) const
+StageSample StageRunner::measure(int stage, const Vec2& log_stretch) const
 {
   const BoundaryState b = engine_.boundary_state();
   const AssemblyStress s = engine_.assembly_stress();
@@ -73,8 +73,12 @@ StageSample StageRunner::measure(int stage, const BoundaryState& start) const
   x.stage = stage;
   x.cycle = d.cycles;
   x.time = static_cast<double>(d.cycles) * engine_.time_step();
-  x.axial_strain = start.height > 0.0 ? (start.height - b.height) / start.height : 0.0;
-  x.volumetric_strain = start.area > 0.0 ? (start.area - b.area) / start.area : 0.0;
+  // Strains from the boundary's own motion: it moves with the velocity gradient, so
+  // H / H0 = exp(integral of L_yy dt) and A / A0 = exp(integral of tr L dt). The same
+  // quantities measured on the boundary polygon jump when the ring's membership changes
+  // (a grain leaving the top of the ring shortens it at once).
+  x.axial_strain = -std::expm1(log_stretch.y());
+  x.volumetric_strain = -std::expm1(log_stretch.x() + log_stretch.y());
   x.sigma_1 = s.tensor(1, 1);
   x.sigma_2 = s.tensor(0, 0);
   x.deviatoric = x.sigma_1 - x.sigma_2;
@@ -111,7 +115,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
         st.axial_strain_rate * mean_diameter_ * std::sqrt(density / st.confining_pressure);
   }
 
-  StageSample x = measure(index, start);
+  Vec2 log_stretch = Vec2::Zero(); // integral of (L_xx, L_yy) dt over the stage
+  StageSample x = measure(index, log_stretch);
   samples.push_back(x);
   if (on_sample)
     on_sample(x);
@@ -151,8 +156,10 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     }
     engine_.set_boundary_velocity_gradient(l);
     const std::int64_t left = st.max_cycles - (engine_.diagnostics().cycles - first);
-    engine_.step(static_cast<int>(std::min<std::int64_t>(kCheckInterval, left)));
-    x = measure(index, start);
+    const int n = static_cast<int>(std::min<std::int64_t>(kCheckInterval, left));
+    engine_.step(n);
+    log_stretch += Vec2(l(0, 0), l(1, 1)) * (n * engine_.time_step());
+    x = measure(index, log_stretch);
     samples.push_back(x);
     if (on_sample)
       on_sample(x);

@@ -8,9 +8,9 @@
 /// Conventions (soil mechanics): stresses and strains are compression positive. sigma_1 is
 /// the vertical average stress and sigma_2 the horizontal one (the paper's notation), the
 /// deviatoric stress is q = sigma_1 - sigma_2, and the mobilized friction angle is
-/// phi = asin((sigma_1 - sigma_2) / (sigma_1 + sigma_2)). Strains of a stage are measured on
-/// the boundary polygon against its state at the start of that stage: axial strain
-/// (H0 - H) / H0, volumetric (areal) strain (A0 - A) / A0.
+/// phi = asin((sigma_1 - sigma_2) / (sigma_1 + sigma_2)). Strains of a stage are those of the
+/// boundary since the start of that stage: axial strain (H0 - H) / H0, volumetric (areal)
+/// strain (A0 - A) / A0, from the boundary's motion (H / H0 = exp(integral of L_yy dt)).
 ///
 /// Stress control is a proportional-integral servo on the boundary's strain rate (extension
 /// positive), checked every kCheckInterval cycles:
@@ -107,7 +107,7 @@ public:
                   const std::function<void(const StageSample&)>& on_sample = {});
 
 private:
-  StageSample measure(int stage, const BoundaryState& start) const;
+  StageSample measure(int stage, const Vec2& log_stretch) const;
 
   DemEngine& engine_;
   const SceneDef& scene_;
