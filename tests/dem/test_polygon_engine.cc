@@ -296,3 +296,47 @@ TEST(PolygonEngine, FrictionCanOnlyBeChangedWhenDeclared)
   PolygonEngine e(plain());
   EXPECT_THROW(e.set_friction_coefficient(0.1), Error);
 }
+
+TEST(PolygonEngine, RubberRingMovesWithTheVelocityGradient)
+{
+  // Twelve separate octagons on a circle of 1 m and one at its centre, with no contacts: the
+  // twelve are the ring (each owns a vertex of the convex envelope) and follow the prescribed
+  // homogeneous field v = L (x - c) in both directions, so that the boundary's width and
+  // height stretch by exp(L_xx t) and exp(L_yy t); the centre grain, free of force, stays.
+  PolygonEngine e(plain());
+  auto octagon = [](double x, double y)
+  {
+    std::vector<Vec2> v;
+    for (int k = 0; k < 8; ++k)
+      v.emplace_back(x + 0.05 * std::cos(kPi * k / 4), y + 0.05 * std::sin(kPi * k / 4));
+    return ConvexPolygon(v);
+  };
+  for (int k = 0; k < 12; ++k)
+    e.add_particle({octagon(std::cos(kPi * k / 6), std::sin(kPi * k / 6)), 0, {0, 0}, 0});
+  const ParticleId centre = e.add_particle({octagon(0.0, 0.0), 0, {0, 0}, 0});
+  e.set_boundary(BoundaryType::rubber_ring);
+  const BoundaryState b0 = e.boundary_state();
+  ASSERT_EQ(b0.n_boundary_particles, 12);
+  Mat2 l = Mat2::Zero();
+  l(0, 0) = 0.5;  // 1/s, stretch in x
+  l(1, 1) = -1.0; // 1/s, compress in y
+  e.set_boundary_velocity_gradient(l);
+  const int n = static_cast<int>(0.04 / e.time_step()); // 4 % strain in y
+  e.step(n);
+  const double t = n * e.time_step();
+  const BoundaryState b1 = e.boundary_state();
+  EXPECT_EQ(b1.n_boundary_particles, 12);
+  // Forward steps x <- x + dt L (x - c) give (1 + L dt)^n instead of exp(L t): a relative
+  // error of about n (L dt)^2 / 2 <= n dt^2 here (|L| <= 1/s).
+  const double tolerance = n * std::pow(e.time_step(), 2);
+  EXPECT_NEAR(b1.width / b0.width, std::exp(0.5 * t), tolerance);
+  EXPECT_NEAR(b1.height / b0.height, std::exp(-1.0 * t), tolerance);
+  std::vector<ParticleState> s;
+  e.particle_states(s);
+  for (const ParticleState& x : s)
+    if (x.id == centre)
+    {
+      EXPECT_FALSE(x.on_boundary);
+      EXPECT_NEAR(x.position.norm(), 0.0, 1e-12);
+    }
+}

@@ -169,6 +169,8 @@ void PolygonEngine::remove_particle(ParticleId id)
   free_slots_.push_back(i);
   --n_alive_;
   pairs_stale_ = true;
+  if (on_ring_[i])
+    steps_since_ring_ = kRingRefreshSteps; // re-find the ring at the next step
   // Compact the vertex pools when more than half of them is garbage.
   std::size_t live = 0;
   for (std::uint32_t k = 0; k < alive_.size(); ++k)
@@ -736,12 +738,14 @@ double PolygonEngine::enclosed_area() const
   {
     // The ring polygon's area, computed as boundary_state() does, without the solid-area
     // intersections that boundary_state() also makes.
-    if (ring_polygon_.size() < 3)
-      return 0.0;
-    const Vec2 o = ring_polygon_.front();
+    const std::size_t n = ring_owner_.size();
+    if (n < 3 || std::any_of(ring_owner_.begin(), ring_owner_.end(),
+                             [this](std::uint32_t i) { return !alive_[i]; }))
+      return boundary_state().area;
+    const Vec2 o = position_[ring_owner_.front()];
     double a2 = 0.0;
-    for (std::size_t k = 0; k < ring_polygon_.size(); ++k)
-      a2 += cross(ring_polygon_[k] - o, ring_polygon_[(k + 1) % ring_polygon_.size()] - o);
+    for (std::size_t k = 0; k < n; ++k)
+      a2 += cross(position_[ring_owner_[k]] - o, position_[ring_owner_[(k + 1) % n]] - o);
     return 0.5 * a2;
   }
   if (boundary_ != BoundaryType::none)
@@ -830,8 +834,12 @@ void PolygonEngine::update_ring()
     }
   convex_hull(hull_points_, hull_, hull_order_);
   ring_polygon_.clear();
+  ring_owner_.clear();
   for (std::size_t h : hull_)
+  {
     ring_polygon_.push_back(hull_points_[h]);
+    ring_owner_.push_back(hull_owner_[h]);
+  }
   // Centroid of the ring polygon (the mean of the centres if it has no area).
   double a2 = 0.0;
   Vec2 m = Vec2::Zero(), mean = Vec2::Zero();
@@ -881,11 +889,15 @@ BoundaryState PolygonEngine::boundary_state() const
   }
   else
   {
-    b.polygon = ring_polygon_;
-    if (ring_polygon_.size() < 3)
+    // The polygon through the ring grains' current centres (the grains are those of the
+    // last refresh; between refreshes they move with the velocity gradient).
+    for (std::uint32_t i : ring_owner_)
+      if (alive_[i])
+        b.polygon.push_back(position_[i]);
+    if (b.polygon.size() < 3)
       return b;
     // Inner particles count whole; boundary particles by their part inside the polygon.
-    const ConvexPolygon ring(ring_polygon_);
+    const ConvexPolygon ring(b.polygon);
     Overlap o;
     for (std::uint32_t i = 0; i < alive_.size(); ++i)
     {

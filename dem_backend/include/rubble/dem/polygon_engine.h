@@ -154,7 +154,8 @@ private:
   BoundaryType boundary_ = BoundaryType::none;
   Mat2 gradient_ = Mat2::Zero();
   std::vector<unsigned char> on_ring_;
-  std::vector<Vec2> ring_polygon_;
+  std::vector<Vec2> ring_polygon_;        ///< at the last refresh
+  std::vector<std::uint32_t> ring_owner_; ///< the grains at ring_polygon_'s vertices, in order
   Vec2 ring_centre_{0.0, 0.0};
   int steps_since_ring_ = 0;
   std::uint32_t walls_[4] = {0, 0, 0, 0};
