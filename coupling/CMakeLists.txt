@@ -14,12 +14,14 @@ target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(rubble_core PUBLIC Eigen3::Eigen PRIVATE rubble_warnings)
 add_library(rubble::core ALIAS rubble_core)
 
-# rubble_coupling: the simulation driver and (later) the DEM-XFEM coupler. Depends only on
+# rubble_coupling: the simulation driver and the DEM-XFEM coupler. Depends only on
 # rubble_core: the interfaces, never a concrete backend.
 add_library(rubble_coupling
   src/simulation.cc
   src/stage_runner.cc
+  src/coupler.cc
 )
+find_package(Threads REQUIRED)
 target_include_directories(rubble_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(rubble_coupling PUBLIC rubble_core PRIVATE rubble_warnings)
+target_link_libraries(rubble_coupling PUBLIC rubble_core PRIVATE rubble_warnings Threads::Threads)
 add_library(rubble::coupling ALIAS rubble_coupling)

@@ -1,0 +1,97 @@
+#pragma once
+/// @file
+/// The DEM-XFEM coupler: one breakage round of the paper's two-stage loop (§3, Fig. 2).
+///
+/// A round, called by the driver every `interval` DEM cycles:
+///  1. reads every particle's state and contact loads from the DEM engine;
+///  2. analyses each breakable particle with the crack solver, under its current loads and
+///     its crack history, in its own body frame (centroid at the origin, rotated back by its
+///     angle, so that a crack stays where it is in the grain as the grain turns);
+///  3. replaces every particle whose crack reached its boundary by its two pieces.
+///
+/// Breakable: free (not fixed), not a boundary particle (paper §4), with two or more loads.
+/// Work is split over threads by particle; the results are gathered by particle index and
+/// the events applied in increasing id order, so the outcome does not depend on the number
+/// of threads.
+///
+/// Breakage events: the children inherit the parent's material and rigid-body velocity
+/// field (the DEM engine's apply_breakage does that), and their crack histories start empty
+/// (they are re-meshed at their next analysis). A split that would leave a piece smaller
+/// than BreakageDef::min_fragment_fraction of the parent is not made; the particle keeps its
+/// crack and the round counts it in `rejected_slivers`.
+
+#include "rubble/crack_solver.h"
+#include "rubble/dem_engine.h"
+#include "rubble/scene_def.h"
+
+#include <cstdint>
+#include <map>
+#include <vector>
+
+namespace rubble
+{
+
+/// What one breakage round did.
+struct BreakageRound
+{
+  int analysed = 0;         ///< particles handed to the crack solver
+  int skipped_boundary = 0; ///< boundary particles (never broken)
+  int skipped_unloaded = 0; ///< free particles with fewer than two loads
+  int newly_cracked = 0;    ///< particles whose crack started or grew and stopped
+  int broken = 0;           ///< particles replaced by two
+  int rejected_slivers = 0; ///< splits not made: a piece below the fragment threshold
+  int solves = 0;           ///< linear solves of the crack solver
+  int enrichments_removed = 0;
+  double wall_seconds = 0.0; ///< s
+};
+
+/// The cumulative state of breakage in a run.
+struct BreakageTotals
+{
+  int rounds = 0;
+  int broken = 0; ///< breakage events applied
+  int rejected_slivers = 0;
+  double wall_seconds = 0.0; ///< s, in rounds
+};
+
+class Coupler
+{
+public:
+  /// @param threads number of worker threads for the analyses; 0: all hardware threads.
+  Coupler(DemEngine& dem, CrackSolver& solver, const SceneDef& scene, int threads = 0);
+
+  /// One breakage round (see the file comment).
+  BreakageRound round();
+
+  /// The crack history of a living particle (empty if it never cracked).
+  const CrackHistory& history(ParticleId id) const;
+  /// Particles alive now whose crack history is not empty.
+  int n_cracked() const;
+  const BreakageTotals& totals() const noexcept { return totals_; }
+
+  /// Cycles between two rounds for a stage of `stage_cycles` DEM cycles:
+  /// interval_percent of them, at least one.
+  static std::int64_t interval_cycles(double interval_percent, std::int64_t stage_cycles);
+
+private:
+  struct Job
+  {
+    ParticleId id;
+    std::size_t state; ///< index into states_
+    std::size_t first_load, n_loads;
+  };
+
+  DemEngine& dem_;
+  CrackSolver& solver_;
+  const SceneDef& scene_;
+  int threads_;
+  std::map<ParticleId, CrackHistory> histories_;
+  BreakageTotals totals_;
+  // Scratch, kept between rounds.
+  std::vector<ParticleState> states_;
+  std::vector<ContactLoad> loads_;
+  std::vector<Job> jobs_;
+  std::vector<CrackResult> results_;
+};
+
+} // namespace rubble

@@ -1,0 +1,208 @@
+#include "rubble/coupler.h"
+
+#include "rubble/error.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+namespace rubble
+{
+namespace
+{
+constexpr const char* kWhere = "coupler";
+
+/// The body frame of a particle: centroid at the origin, rotated back by its angle.
+RigidTransform to_body(const ParticleState& st)
+{
+  const RigidTransform back{-st.angle, {0.0, 0.0}};
+  return {-st.angle, -back.apply(st.position)};
+}
+RigidTransform to_world(const ParticleState& st)
+{
+  return {st.angle, st.position};
+}
+
+const CrackHistory kNoHistory{};
+} // namespace
+
+Coupler::Coupler(DemEngine& dem, CrackSolver& solver, const SceneDef& scene, int threads)
+    : dem_(dem), solver_(solver), scene_(scene),
+      threads_(threads > 0 ? threads
+                           : std::max(1, static_cast<int>(std::thread::hardware_concurrency())))
+{
+  require(scene.effects.breakage.has_value(), "the coupler needs [effects.breakage]",
+          "declare [effects.breakage] in the scene", kWhere);
+}
+
+std::int64_t Coupler::interval_cycles(double interval_percent, std::int64_t stage_cycles)
+{
+  require(interval_percent > 0.0, "the breakage interval must be positive",
+          "set effects.breakage.interval_percent > 0", kWhere);
+  return std::max<std::int64_t>(
+      1, std::llround(interval_percent / 100.0 * static_cast<double>(stage_cycles)));
+}
+
+const CrackHistory& Coupler::history(ParticleId id) const
+{
+  const auto it = histories_.find(id);
+  return it == histories_.end() ? kNoHistory : it->second;
+}
+
+int Coupler::n_cracked() const
+{
+  int n = 0;
+  for (const auto& [id, h] : histories_)
+    if (!h.empty() && dem_.alive(id))
+      ++n;
+  return n;
+}
+
+BreakageRound Coupler::round()
+{
+  const auto start = std::chrono::steady_clock::now();
+  BreakageRound r;
+  states_.clear();
+  loads_.clear();
+  dem_.particle_states(states_);
+  dem_.contact_loads(loads_);
+
+  // Jobs in increasing id order; loads are grouped by particle in the same order.
+  jobs_.clear();
+  std::size_t l = 0;
+  for (std::size_t s = 0; s < states_.size(); ++s)
+  {
+    const ParticleState& st = states_[s];
+    while (l < loads_.size() && loads_[l].particle < st.id)
+      ++l;
+    std::size_t end = l;
+    while (end < loads_.size() && loads_[end].particle == st.id)
+      ++end;
+    if (st.fixed)
+      continue;
+    if (st.on_boundary)
+    {
+      ++r.skipped_boundary;
+      continue;
+    }
+    if (end - l < 2)
+    {
+      // The crack solver's contract: fewer than two loads is no crack. Not calling it is
+      // therefore exact, not a screen.
+      ++r.skipped_unloaded;
+      continue;
+    }
+    jobs_.push_back({st.id, s, l, end - l});
+  }
+  r.analysed = static_cast<int>(jobs_.size());
+
+  // Analyses, in parallel by particle. Each job writes only its own result slot.
+  results_.assign(jobs_.size(), CrackResult{});
+  std::vector<ConvexPolygon> shapes;
+  shapes.reserve(jobs_.size());
+  for (const Job& j : jobs_)
+  {
+    const ParticleState& st = states_[j.state];
+    shapes.push_back(dem_.shape(j.id).transformed(to_body(st)));
+  }
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::vector<Error> errors;
+  std::mutex error_mutex;
+  auto work = [&]()
+  {
+    CrackAnalysisInput in;
+    for (std::size_t k = next++; k < jobs_.size() && !failed; k = next++)
+    {
+      const Job& j = jobs_[k];
+      const ParticleState& st = states_[j.state];
+      const RigidTransform body = to_body(st);
+      const Mat2 back = body.rotation();
+      in.id = j.id;
+      in.shape = &shapes[k];
+      in.material = &scene_.materials[static_cast<std::size_t>(st.material)];
+      in.thickness = scene_.dem.thickness;
+      in.history = &history(j.id);
+      in.loads.clear();
+      for (std::size_t q = j.first_load; q < j.first_load + j.n_loads; ++q)
+        in.loads.push_back({body.apply(loads_[q].point), back * loads_[q].force});
+      try
+      {
+        results_[k] = solver_.analyse(in);
+      }
+      catch (const Error& e)
+      {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        errors.push_back(e);
+        failed = true;
+      }
+    }
+  };
+  const int n_threads = std::min<int>(threads_, static_cast<int>(jobs_.size()));
+  if (n_threads <= 1)
+    work();
+  else
+  {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < n_threads; ++t)
+      pool.emplace_back(work);
+    for (std::thread& t : pool)
+      t.join();
+  }
+  if (!errors.empty())
+    throw errors.front();
+
+  // Events in id order.
+  const double min_fraction = scene_.effects.breakage->min_fragment_fraction;
+  std::vector<BreakageEvent> events;
+  std::vector<ParticleId> parents;
+  for (std::size_t k = 0; k < jobs_.size(); ++k)
+  {
+    CrackResult& res = results_[k];
+    const Job& j = jobs_[k];
+    r.solves += res.n_solves;
+    r.enrichments_removed += res.n_enrichments_removed;
+    if (res.outcome == CrackOutcome::no_crack)
+      continue;
+    if (res.outcome == CrackOutcome::stopped)
+    {
+      ++r.newly_cracked;
+      histories_[j.id] = std::move(res.history);
+      continue;
+    }
+    require(res.piece_a && res.piece_b, "the crack solver reported a break without pieces",
+            "a CrackSolver must set piece_a and piece_b when the outcome is broken", kWhere);
+    const double parent_area = shapes[k].area();
+    if (std::min(res.piece_a->area(), res.piece_b->area()) < min_fraction * parent_area)
+    {
+      ++r.rejected_slivers;
+      histories_[j.id] = std::move(res.history);
+      continue;
+    }
+    const ParticleState& st = states_[j.state];
+    const RigidTransform world = to_world(st);
+    events.push_back({j.id, res.piece_a->transformed(world), res.piece_b->transformed(world)});
+    parents.push_back(j.id);
+  }
+  std::vector<ParticleId> children;
+  if (!events.empty())
+    dem_.apply_breakage(events, children);
+  for (const ParticleId p : parents)
+  {
+    histories_.erase(p);
+    solver_.forget(p);
+  }
+  r.broken = static_cast<int>(events.size());
+
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ++totals_.rounds;
+  totals_.broken += r.broken;
+  totals_.rejected_slivers += r.rejected_slivers;
+  totals_.wall_seconds += r.wall_seconds;
+  return r;
+}
+
+} // namespace rubble

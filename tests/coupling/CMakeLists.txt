@@ -1,0 +1,1 @@
+rubble_test(test_coupler SOURCES test_coupler.cc LIBS rubble_test_doubles rubble_coupling)
