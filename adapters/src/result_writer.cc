@@ -198,23 +198,43 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         o["residual_friction_angle_deg"] = sh.residual_friction_angle * kDeg;
         o["max_contraction_percent"] = sh.max_volumetric_strain * 100.0;
         o["final_volumetric_strain_percent"] = sh.final_volumetric_strain * 100.0;
+        if (st.breakage_interval > 0)
+        {
+          o["breakage_interval_cycles"] = st.breakage_interval;
+          o["breakage_rounds"] = st.breakage_rounds;
+          o["breakage_wall_time_s"] = st.breakage_seconds;
+        }
       }
       stages.push_back(o);
     }
     j["stages"] = stages;
     j["dem_cycles"] = report.dem_cycles;
     j["time_step_s"] = report.time_step;
+    if (report.crack_solver_built)
+    {
+      // Breakage (issue: the paper's BE results): events counted against the particles
+      // generated, cracked particles alive at the end.
+      const int n0 = static_cast<int>(report.particles.shapes.size());
+      j["n_broken"] = report.breakage.broken;
+      j["n_cracked"] = report.n_cracked;
+      j["n_particles_final"] = static_cast<int>(report.final_shapes.size());
+      j["breakage_percent"] = n0 > 0 ? 100.0 * report.breakage.broken / n0 : 0.0;
+      j["breakage_rounds"] = report.breakage.rounds;
+      j["rejected_slivers"] = report.breakage.rejected_slivers;
+      j["breakage_wall_time_s"] = report.breakage.wall_seconds;
+    }
 
     std::ofstream c = open(out.path("curves.csv"));
     c << "stage,cycle,time_s,axial_strain_percent,volumetric_strain_percent,sigma_1_mpa,"
          "sigma_2_mpa,deviatoric_mpa,friction_angle_deg,void_ratio,coordination,"
-         "unbalanced_force_ratio,kinetic_energy_j\n";
+         "unbalanced_force_ratio,kinetic_energy_j,n_particles,n_cracked,n_broken\n";
     for (const StageSample& x : report.samples)
       c << report.stages[static_cast<std::size_t>(x.stage)].name << ',' << x.cycle << ',' << x.time
         << ',' << x.axial_strain * 100.0 << ',' << x.volumetric_strain * 100.0 << ','
         << x.sigma_1 * 1e-6 << ',' << x.sigma_2 * 1e-6 << ',' << x.deviatoric * 1e-6 << ','
         << x.friction_angle * 180.0 / 3.14159265358979323846 << ',' << x.void_ratio << ','
-        << x.coordination << ',' << x.unbalanced << ',' << x.kinetic_energy << '\n';
+        << x.coordination << ',' << x.unbalanced << ',' << x.kinetic_energy << ',' << x.n_particles
+        << ',' << x.n_cracked << ',' << x.n_broken << '\n';
   }
 
   if (!report.networks.empty())

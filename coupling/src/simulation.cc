@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 
 namespace rubble
 {
@@ -97,6 +98,12 @@ RunReport Simulation::run(const ProgressFn& progress)
       dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
     dem->set_boundary(scene_.boundary.type);
     StageRunner runner(*dem, scene_);
+    std::unique_ptr<Coupler> coupler;
+    if (crack)
+    {
+      coupler = std::make_unique<Coupler>(*dem, *crack, scene_);
+      runner.set_coupler(coupler.get());
+    }
     for (std::size_t k = 0; k < scene_.stages.size(); ++k)
     {
       // Force networks of a shear stage, when its axial strain first reaches each of the
@@ -125,6 +132,11 @@ RunReport Simulation::run(const ProgressFn& progress)
         report.final_shapes.push_back(dem->shape(st.id));
         report.final_material.push_back(st.material);
       }
+    if (coupler)
+    {
+      report.breakage = coupler->totals();
+      report.n_cracked = coupler->n_cracked();
+    }
     report.dem_cycles = dem->diagnostics().cycles;
     report.time_step = dem->time_step();
   }

@@ -56,6 +56,8 @@ StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(eng
   double sum = 0.0;
   int n = 0;
   for (const ParticleState& s : states)
+    n_fixed_ += s.fixed ? 1 : 0;
+  for (const ParticleState& s : states)
     if (!s.fixed)
     {
       sum += engine.shape(s.id).equivalent_diameter();
@@ -88,6 +90,12 @@ StageSample StageRunner::measure(int stage, const Vec2& log_stretch) const
   x.coordination = d.coordination_number;
   x.unbalanced = d.unbalanced_force_ratio;
   x.kinetic_energy = d.kinetic_energy;
+  x.n_particles = static_cast<int>(engine_.n_particles()) - n_fixed_; // fixed ones never break
+  if (coupler_)
+  {
+    x.n_cracked = coupler_->n_cracked();
+    x.n_broken = coupler_->totals().broken;
+  }
   return x;
 }
 
@@ -126,6 +134,16 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
                                  : kLateralRateFactor * st.axial_strain_rate;
   Servo servo_x(confining, lateral_max), servo_y(confining, kHydrostaticMaxRate);
   const double dt_check = kCheckInterval * engine_.time_step();
+  // Breakage rounds (biaxial shear with a coupler).
+  const bool breakage = coupler_ && st.type == StageType::biaxial_shear;
+  std::int64_t since_round = 0;
+  if (breakage)
+  {
+    const double expected_cycles =
+        -std::log1p(-st.max_axial_strain) / (st.axial_strain_rate * engine_.time_step());
+    r.breakage_interval = Coupler::interval_cycles(scene_.effects.breakage->interval_percent,
+                                                   static_cast<std::int64_t>(expected_cycles));
+  }
   while (engine_.diagnostics().cycles - first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
@@ -159,6 +177,14 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     const int n = static_cast<int>(std::min<std::int64_t>(kCheckInterval, left));
     engine_.step(n);
     log_stretch += Vec2(l(0, 0), l(1, 1)) * (n * engine_.time_step());
+    since_round += n;
+    if (breakage && since_round >= r.breakage_interval)
+    {
+      since_round = 0;
+      const BreakageRound round = coupler_->round();
+      ++r.breakage_rounds;
+      r.breakage_seconds += round.wall_seconds;
+    }
     x = measure(index, log_stretch);
     samples.push_back(x);
     if (on_sample)

@@ -57,6 +57,9 @@ struct RunReport
   double wall_seconds = 0.0; ///< s, for the whole run
   bool dem_built = false;    ///< a DEM engine was built (the scene has stages)
   bool crack_solver_built = false;
+  /// Breakage ([effects.breakage] only): rounds, events, and the cracked particles at the end.
+  BreakageTotals breakage;
+  int n_cracked = 0;
 };
 
 class Simulation

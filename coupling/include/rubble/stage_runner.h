@@ -24,6 +24,7 @@
 /// needs to cross the sample is what keeps it from oscillating: the boundary's stress answers
 /// at once, the interior's only after a transit.
 
+#include "rubble/coupler.h"
 #include "rubble/dem_engine.h"
 #include "rubble/scene_def.h"
 
@@ -51,6 +52,9 @@ struct StageSample
   double coordination = 0.0;      ///< 1
   double unbalanced = 0.0;        ///< 1, unbalanced force ratio
   double kinetic_energy = 0.0;    ///< J
+  int n_particles = 0;            ///< free particles (grows as particles break)
+  int n_cracked = 0;              ///< particles alive with a crack (breakage runs only)
+  int n_broken = 0;               ///< breakage events so far in the run (breakage runs only)
 };
 
 /// How a stage ended.
@@ -64,6 +68,9 @@ struct StageReport
   double sigma_1_end = 0.0, sigma_2_end = 0.0; ///< Pa
   /// Inertial number of the shear, I = rate * d_mean * sqrt(density / confining) (shear).
   double inertial_number = 0.0;
+  int breakage_rounds = 0;            ///< breakage rounds run in the stage
+  std::int64_t breakage_interval = 0; ///< DEM cycles between two rounds (0: none)
+  double breakage_seconds = 0.0;      ///< s, wall time of the rounds
 };
 
 /// The servo's response time in wave transits of the sample (1). Reason: the interior of the
@@ -102,6 +109,10 @@ public:
   /// @pre the engine holds the particles and its boundary is set.
   StageRunner(DemEngine& engine, const SceneDef& scene);
 
+  /// Breakage: during biaxial shear, a breakage round every interval_percent of the stage's
+  /// expected DEM cycles (-ln(1 - max strain) / (rate dt)). Without a coupler, none.
+  void set_coupler(Coupler* coupler) { coupler_ = coupler; }
+
   /// Runs stage `index` of the scene; appends its samples to `samples`.
   StageReport run(int index, std::vector<StageSample>& samples, const Progress& progress = {},
                   const std::function<void(const StageSample&)>& on_sample = {});
@@ -111,7 +122,9 @@ private:
 
   DemEngine& engine_;
   const SceneDef& scene_;
+  Coupler* coupler_ = nullptr;
   double mean_diameter_ = 0.0;
+  int n_fixed_ = 0; ///< fixed particles (walls), counted once
 };
 
 /// The shear results of a biaxial stage's samples.
