@@ -9,6 +9,7 @@ add_library(rubble_core
   src/geometry/convex_hull.cc
   src/particle_set.cc
   src/backend_registry.cc
+  src/pile_measures.cc
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_core PUBLIC Eigen3::Eigen PRIVATE rubble_warnings)

@@ -4,6 +4,7 @@
 add_library(rubble_dem
   src/register.cc
   src/polygon/polygon_engine.cc
+  src/box2d/box2d_engine.cc
 )
 target_include_directories(rubble_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_dem PUBLIC rubble_core PRIVATE box2d::box2d rubble_warnings)

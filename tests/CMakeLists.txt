@@ -21,6 +21,7 @@ target_link_libraries(rubble_test_doubles PUBLIC rubble_core PRIVATE rubble_warn
 rubble_test(test_interfaces SOURCES interfaces/test_interfaces.cc
             LIBS rubble_test_doubles rubble_coupling)
 add_subdirectory(dem)
+add_subdirectory(box2d)
 add_subdirectory(scene)
 add_subdirectory(cli)
 

@@ -1,5 +1,6 @@
 #include "rubble/dem/register.h"
 
+#include "rubble/dem/box2d_engine.h"
 #include "rubble/dem/polygon_engine.h"
 
 #include <box2d/b2_common.h>
@@ -12,7 +13,10 @@ void register_engines(BackendRegistry& registry)
   registry.add_dem_engine(
       "polygon", [](const SceneDef& scene)
       { return std::make_unique<PolygonEngine>(PolygonEngineDef::from_scene(scene)); });
-  // The Box2D adapter registers here once it exists.
+  registry.add_dem_engine("box2d",
+                          [](const SceneDef& scene) {
+                            return std::make_unique<Box2dEngine>(Box2dEngineDef::from_scene(scene));
+                          });
 }
 
 std::string box2d_version()

@@ -20,6 +20,7 @@
 #include "rubble/scene_def.h"
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -165,6 +166,11 @@ public:
   /// velocity of each boundary particle; walls: the velocity of each wall.
   virtual void set_boundary_velocity_gradient(const Mat2& velocity_gradient) = 0;
   virtual BoundaryState boundary_state() const = 0;
+
+  /// What the engine does instead of something the scene asks for and it cannot simulate,
+  /// one sentence each ("effects.local_damping: ..."), for summary.json. An engine refuses
+  /// (rubble::Error) what it has no substitute for. Empty: everything is as declared.
+  virtual std::vector<std::string> substitutions() const { return {}; }
 };
 
 } // namespace rubble

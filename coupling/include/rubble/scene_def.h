@@ -105,6 +105,10 @@ struct DemDef
   double normal_stiffness = 2.0e7;     ///< N/m
   double tangential_stiffness = 2.0e7; ///< N/m
   double time_step_safety = 0.2;       ///< 1, time step = safety * sqrt(m_min / k)
+  /// Box2D engine only: velocity and position iterations of its contact solver per step
+  /// (Box2D's recommended values).
+  int box2d_velocity_iterations = 8;
+  int box2d_position_iterations = 3;
 };
 
 enum class ElementType

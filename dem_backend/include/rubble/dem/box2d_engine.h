@@ -1,0 +1,146 @@
+#pragma once
+/// @file
+/// The DEM interface on Box2D 2.4 (scene name "box2d"), to cross-check the polygon engine.
+///
+/// Box2D is a rigid-body engine: contacts are non-penetration constraints solved by
+/// sequential impulses (no contact stiffness), friction is Coulomb's at the solver, and its
+/// numbers are float. This adapter keeps rubble's side in double (shapes, masses, reports)
+/// and converts at the boundary with Box2D:
+///
+/// Units inside the Box2D world (Box2dUnits):
+/// - length: 1 m = kBox2dLengthScale (20) Box2D units, so that the paper's 35-57 mm grains
+///   are 0.7-1.1 units, inside the 0.1-10 units for which Box2D's tolerances are tuned
+///   (b2_linearSlop = 0.005 units = 0.25 mm);
+/// - mass: chosen so that the first material's areal density (density x thickness, kg/m^2)
+///   is 1 Box2D mass unit per unit area; 1 kg = L^2 / (rho_0 t) mass units;
+/// - time is not scaled (s); so velocity scales as L, force and impulse as M L, torque as
+///   M L^2, and gravity as L.
+///
+/// Shapes: the body's origin is the polygon's centroid. A polygon with more than
+/// b2_maxPolygonVertices (8) vertices becomes several convex fixtures on one body, a fan of
+/// pieces of at most 8 vertices about vertex 0 (box2d_convex_pieces); pieces with edges
+/// shorter than Box2D welds (0.5 b2_linearSlop) or with no area are refused with an error.
+/// Mass and inertia are Box2D's sums over the fixtures (equal to density x area x thickness
+/// and density x thickness x J_polar to float precision; see the tests).
+///
+/// What Box2D does and what it cannot do (each listed by substitutions()):
+/// - contact law: rigid contacts; dem.normal_stiffness_n_m and tangential_stiffness_n_m are
+///   no stiffness here. The time step follows the polygon engine's rule,
+///   dt = time_step_safety x sqrt(m_min / k_n), so that both engines take the same number of
+///   steps per simulated second and the stage runner's checks every 25 cycles mean the same
+///   strain increments;
+/// - [effects.friction]: Coulomb friction in the contact solver (no tangential spring);
+/// - [effects.local_damping] (Cundall) and [effects.viscous_damping]: Box2D has neither; the
+///   substitute is restitution 0 (perfectly inelastic impacts) with no other damping;
+/// - sleeping is off, restitution 0, continuous collision off (steps are far below the
+///   grains' size), warm starting on. Iterations: dem.box2d_velocity_iterations and
+///   dem.box2d_position_iterations.
+///
+/// Contact loads: Box2D's PostSolve impulses of each step divided by dt; one load per Box2D
+/// contact (a pair of fixtures), at the impulse-weighted mean of its manifold points.
+///
+/// Boundaries, as the polygon engine (the same interface and the same measurements):
+/// - rubber ring: boundary particles are the owners of the convex envelope's vertices,
+///   re-found every 10 steps; before each step the normal velocity of each is set from the
+///   velocity gradient and after the step its normal velocity and position are corrected for
+///   what the contacts changed, so that its normal motion is prescribed and its tangential
+///   motion free. The stress is the ring's reaction, as in the polygon engine;
+/// - servo walls: four kinematic, frictionless rectangles driven along their normals.
+/// Without a ring the assembly stress is Love-Weber, sum f (x) (x_c - x_p) / A, from the
+/// contact loads; both are averaged over the steps of the last step() call.
+
+#include "rubble/dem_engine.h"
+#include "rubble/scene_def.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace rubble::dem
+{
+
+/// Box2D length units per metre. Reason: maps the paper's grains (35-57 mm) to about one
+/// Box2D unit, where its fixed tolerances (linear slop 0.005) are meant to work.
+inline constexpr double kBox2dLengthScale = 20.0;
+
+/// Box2D's largest number of polygon vertices (b2_maxPolygonVertices).
+inline constexpr std::size_t kBox2dMaxPolygonVertices = 8;
+
+/// The conversion factors between SI (rubble) and the Box2D world: a quantity in Box2D units
+/// is the SI value times the factor.
+struct Box2dUnits
+{
+  double length = kBox2dLengthScale; ///< Box2D units per m
+  double mass = 1.0;                 ///< Box2D mass units per kg
+  double time = 1.0;                 ///< not scaled
+  double velocity() const { return length / time; }
+  double force() const { return mass * length / (time * time); }
+  double impulse() const { return mass * length / time; }
+  double torque() const { return mass * length * length / (time * time); }
+  double inertia() const { return mass * length * length; }
+
+  /// The units for a scene: the first material's density x thickness becomes 1.
+  static Box2dUnits for_scene(double first_density, double thickness);
+};
+
+/// The convex pieces (each counter-clockwise, at most `max_vertices` vertices, >= 3) that
+/// make up `polygon`: a fan about vertex 0, the n - 2 fan triangles shared out evenly over
+/// ceil((n - 2) / (max_vertices - 2)) pieces. One piece (the polygon) when n <= max_vertices.
+std::vector<std::vector<Vec2>>
+box2d_convex_pieces(const ConvexPolygon& polygon,
+                    std::size_t max_vertices = kBox2dMaxPolygonVertices);
+
+/// What the Box2D engine is built from.
+struct Box2dEngineDef
+{
+  DemDef dem;
+  EffectsDef effects;
+  std::vector<MaterialDef> materials{MaterialDef{}};
+
+  static Box2dEngineDef from_scene(const SceneDef& scene);
+};
+
+class Box2dEngine final : public DemEngine
+{
+public:
+  /// Throws rubble::Error for invalid parameters.
+  explicit Box2dEngine(const Box2dEngineDef& def);
+  ~Box2dEngine() override;
+  Box2dEngine(const Box2dEngine&) = delete;
+  Box2dEngine& operator=(const Box2dEngine&) = delete;
+
+  std::string_view name() const override { return "box2d"; }
+  ParticleId add_particle(const ParticleDef& def) override;
+  void remove_particle(ParticleId id) override;
+  bool alive(ParticleId id) const override;
+  std::size_t n_particles() const override;
+  void step(int n_cycles) override;
+  double time_step() const override;
+  void contact_loads(std::vector<ContactLoad>& out) const override;
+  void particle_states(std::vector<ParticleState>& out) const override;
+  ConvexPolygon shape(ParticleId id) const override;
+  void apply_breakage(const std::vector<BreakageEvent>& events,
+                      std::vector<ParticleId>& children) override;
+  AssemblyStress assembly_stress() const override;
+  DemDiagnostics diagnostics() const override;
+  void set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity) override;
+  void set_friction_coefficient(double mu) override;
+  void set_boundary(BoundaryType type) override;
+  void set_boundary_velocity_gradient(const Mat2& velocity_gradient) override;
+  BoundaryState boundary_state() const override;
+  std::vector<std::string> substitutions() const override;
+
+  /// Mass (kg) and moment of inertia about the centroid (kg m^2), as Box2D computed them
+  /// from the fixtures, converted back to SI. @pre alive(id), not fixed.
+  double mass(ParticleId id) const;
+  double moment_of_inertia(ParticleId id) const;
+  /// Number of Box2D fixtures (convex pieces) of a particle.
+  std::size_t n_fixtures(ParticleId id) const;
+  const Box2dUnits& units() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+} // namespace rubble::dem

@@ -1,0 +1,942 @@
+#include "rubble/dem/box2d_engine.h"
+
+#include "rubble/error.h"
+#include "rubble/geometry/convex_hull.h"
+#include "rubble/geometry/overlap.h"
+
+#include <algorithm>
+#include <box2d/box2d.h>
+#include <cmath>
+
+namespace rubble::dem
+{
+namespace
+{
+constexpr const char* kWhere = "dem (box2d engine)";
+
+/// Steps between two searches of the rubber ring's boundary particles (as the polygon
+/// engine). Reason: in 10 steps a particle moves far less than its size.
+constexpr int kRingRefreshSteps = 10;
+
+/// Shortest edge of a fixture, Box2D units. Reason: b2PolygonShape::Set welds vertices
+/// closer than 0.5 b2_linearSlop, which would silently change the shape; we refuse instead.
+constexpr double kMinFixtureEdge = 0.5 * b2_linearSlop;
+
+inline Vec2 perp(const Vec2& v)
+{
+  return Vec2(-v.y(), v.x());
+}
+inline double polygon_area(const std::vector<Vec2>& v)
+{
+  double a2 = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k)
+    a2 += cross(v[k] - v[0], v[(k + 1) % v.size()] - v[0]);
+  return 0.5 * a2;
+}
+} // namespace
+
+Box2dUnits Box2dUnits::for_scene(double first_density, double thickness)
+{
+  Box2dUnits u;
+  u.mass = u.length * u.length / (first_density * thickness);
+  return u;
+}
+
+std::vector<std::vector<Vec2>> box2d_convex_pieces(const ConvexPolygon& polygon,
+                                                   std::size_t max_vertices)
+{
+  require(max_vertices >= 3, "a convex piece needs at least 3 vertices", "", kWhere);
+  const std::vector<Vec2>& v = polygon.vertices();
+  const std::size_t n = v.size();
+  if (n <= max_vertices)
+    return {v};
+  // Fan triangles (0, k, k + 1), k = 1 .. n - 2, grouped into consecutive runs: a run of
+  // triangles k0 .. k1 is the convex polygon 0, k0, ..., k1 + 1 (a sub-polygon of a convex
+  // polygon is convex). Runs as even as possible, so that no piece is a sliver.
+  const std::size_t triangles = n - 2, per_piece = max_vertices - 2;
+  const std::size_t pieces = (triangles + per_piece - 1) / per_piece;
+  std::vector<std::vector<Vec2>> out;
+  std::size_t k = 1;
+  for (std::size_t p = 0; p < pieces; ++p)
+  {
+    const std::size_t count = triangles / pieces + (p < triangles % pieces ? 1 : 0);
+    std::vector<Vec2> piece{v[0]};
+    for (std::size_t q = k; q <= k + count; ++q)
+      piece.push_back(v[q]);
+    k += count;
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
+Box2dEngineDef Box2dEngineDef::from_scene(const SceneDef& scene)
+{
+  return Box2dEngineDef{scene.dem, scene.effects, scene.materials};
+}
+
+// ---------------------------------------------------------------------------------------
+// The state behind the interface. Per-slot data in arrays (a free slot has alive == 0).
+
+struct Box2dEngine::Impl final : public b2ContactListener
+{
+  /// One Box2D contact (fixture pair) of the last step that carried a normal impulse.
+  struct ContactRecord
+  {
+    std::uint32_t a = 0, b = 0; ///< slots; the force acts on b, its opposite on a
+    Vec2 point{0.0, 0.0};       ///< m
+    Vec2 force{0.0, 0.0};       ///< N, on b
+    double normal_force = 0.0;  ///< N
+  };
+
+  explicit Impl(const Box2dEngineDef& d);
+
+  std::uint32_t slot_of(ParticleId id) const;
+  Vec2 position(std::uint32_t i) const;
+  Vec2 velocity(std::uint32_t i) const;
+  void refresh_time_step();
+  void PostSolve(b2Contact* contact, const b2ContactImpulse* impulse) override;
+  void update_ring();
+  void prescribe_ring(bool after_step);
+  void drive_walls();
+  Mat2 stress_sum() const;
+  double enclosed_area() const;
+  void world_vertices(std::uint32_t i, std::vector<Vec2>& out) const;
+
+  Box2dEngineDef def;
+  Box2dUnits units;
+  b2World world{b2Vec2(0.0f, 0.0f)};
+  double friction = 0.0;
+  double dt = 0.0;
+  double m_min = 0.0;
+  std::int64_t cycles = 0;
+  std::size_t n_alive = 0;
+
+  std::vector<b2Body*> body;
+  std::vector<std::uint32_t> generation;
+  std::vector<unsigned char> alive, fixed, smooth;
+  std::vector<int> material;
+  std::vector<double> area, mass_si;
+  std::vector<std::uint32_t> vertex_begin, vertex_count;
+  std::vector<Vec2> local_vertices; ///< m, body frame (centroid at the origin), double
+  std::vector<Vec2> contact_force;  ///< N, sum of contact forces of the last step, per slot
+  std::vector<std::uint32_t> free_slots;
+
+  std::vector<ContactRecord> records;           ///< of the last step
+  mutable std::vector<std::uint64_t> pair_keys; ///< scratch for counting contacts
+
+  BoundaryType boundary = BoundaryType::none;
+  Mat2 gradient = Mat2::Zero();
+  std::vector<unsigned char> on_ring;
+  std::vector<Vec2> ring_normal, ring_polygon;
+  std::vector<double> ring_target; ///< m/s, prescribed normal velocity of this step
+  Vec2 ring_centre{0.0, 0.0};
+  int steps_since_ring = 0;
+  std::uint32_t walls[4] = {0, 0, 0, 0};
+  double wall_half[4] = {0.0, 0.0, 0.0, 0.0}; ///< m, half thickness of each wall
+  std::vector<Vec2> hull_points;
+  std::vector<std::uint32_t> hull_owner;
+  std::vector<std::size_t> hull, hull_order;
+
+  Mat2 stress_accumulator = Mat2::Zero();
+  int stress_steps = 0;
+};
+
+Box2dEngine::Impl::Impl(const Box2dEngineDef& d) : def(d)
+{
+  const DemDef& dem = def.dem;
+  require(!def.materials.empty(), "no material is defined", "add a [[material]]", kWhere);
+  require(dem.thickness > 0.0, "the thickness must be positive", "set dem.thickness_m", kWhere);
+  require(dem.time_step_safety > 0.0 && dem.time_step_safety <= 1.0,
+          "the time-step safety factor must be in (0, 1]",
+          "use dem.time_step_safety = 0.2 (the default)", kWhere);
+  require(dem.normal_stiffness > 0.0,
+          "the normal stiffness must be positive (Box2D uses it only for the time step)",
+          "set dem.normal_stiffness_n_m, e.g. 2e7 (Table 2)", kWhere);
+  require(dem.box2d_velocity_iterations >= 1 && dem.box2d_position_iterations >= 1,
+          "Box2D needs at least one velocity and one position iteration",
+          "set dem.box2d_velocity_iterations = 8 and dem.box2d_position_iterations = 3", kWhere);
+  units = Box2dUnits::for_scene(def.materials.front().density, dem.thickness);
+  world.SetAllowSleeping(false);
+  world.SetContinuousPhysics(false);
+  world.SetWarmStarting(true);
+  world.SetContactListener(this);
+  if (def.effects.gravity)
+  {
+    const Vec2 g = def.effects.gravity->acceleration * units.length;
+    world.SetGravity(b2Vec2(static_cast<float>(g.x()), static_cast<float>(g.y())));
+  }
+  if (def.effects.friction)
+    friction = def.effects.friction->coefficient;
+}
+
+std::uint32_t Box2dEngine::Impl::slot_of(ParticleId id) const
+{
+  require(id.index < alive.size() && alive[id.index] && generation[id.index] == id.generation,
+          "particle " + std::to_string(id.index) + "." + std::to_string(id.generation) +
+              " does not exist (removed or never added)",
+          "use the ids returned by add_particle or apply_breakage", kWhere);
+  return id.index;
+}
+
+Vec2 Box2dEngine::Impl::position(std::uint32_t i) const
+{
+  const b2Vec2& p = body[i]->GetPosition();
+  return Vec2(p.x, p.y) / units.length;
+}
+
+Vec2 Box2dEngine::Impl::velocity(std::uint32_t i) const
+{
+  const b2Vec2& v = body[i]->GetLinearVelocity();
+  return Vec2(v.x, v.y) / units.velocity();
+}
+
+void Box2dEngine::Impl::refresh_time_step()
+{
+  // The polygon engine's rule, so that both take the same steps (see the header).
+  dt = m_min > 0.0 ? def.dem.time_step_safety * std::sqrt(m_min / def.dem.normal_stiffness) : 0.0;
+}
+
+void Box2dEngine::Impl::PostSolve(b2Contact* contact, const b2ContactImpulse* impulse)
+{
+  if (dt <= 0.0)
+    return;
+  double pn = 0.0, pt = 0.0;
+  for (int k = 0; k < impulse->count; ++k)
+  {
+    pn += impulse->normalImpulses[k];
+    pt += impulse->tangentImpulses[k];
+  }
+  if (!(pn > 0.0))
+    return;
+  b2WorldManifold wm;
+  contact->GetWorldManifold(&wm);
+  const int n_points = contact->GetManifold()->pointCount;
+  Vec2 point = Vec2::Zero();
+  for (int k = 0; k < n_points && k < impulse->count; ++k)
+    point += static_cast<double>(impulse->normalImpulses[k]) * Vec2(wm.points[k].x, wm.points[k].y);
+  point /= pn;
+  const Vec2 n(wm.normal.x, wm.normal.y);
+  const Vec2 t(n.y(), -n.x()); // Box2D's tangent, b2Cross(normal, 1)
+  const double to_force = 1.0 / (units.impulse() * dt);
+  ContactRecord r;
+  r.a = static_cast<std::uint32_t>(contact->GetFixtureA()->GetBody()->GetUserData().pointer - 1);
+  r.b = static_cast<std::uint32_t>(contact->GetFixtureB()->GetBody()->GetUserData().pointer - 1);
+  r.point = point / units.length;
+  r.force = (pn * n + pt * t) * to_force;
+  r.normal_force = pn * to_force;
+  contact_force[r.b] += r.force;
+  contact_force[r.a] -= r.force;
+  records.push_back(r);
+}
+
+void Box2dEngine::Impl::world_vertices(std::uint32_t i, std::vector<Vec2>& out) const
+{
+  const RigidTransform t{body[i]->GetAngle(), position(i)};
+  out.resize(vertex_count[i]);
+  for (std::uint32_t k = 0; k < vertex_count[i]; ++k)
+    out[k] = t.apply(local_vertices[vertex_begin[i] + k]);
+}
+
+// ---------------------------------------------------------------------------------------
+// Particles
+
+Box2dEngine::Box2dEngine(const Box2dEngineDef& def) : impl_(std::make_unique<Impl>(def)) {}
+
+Box2dEngine::~Box2dEngine() = default;
+
+const Box2dUnits& Box2dEngine::units() const
+{
+  return impl_->units;
+}
+
+ParticleId Box2dEngine::add_particle(const ParticleDef& def)
+{
+  Impl& s = *impl_;
+  require(def.material >= 0 && def.material < static_cast<int>(s.def.materials.size()),
+          "particle material index " + std::to_string(def.material) + " is not defined", "",
+          kWhere);
+  const ConvexPolygon& shape = def.shape;
+  const Box2dUnits& u = s.units;
+  const Vec2 c = shape.centroid();
+
+  // The fixtures first, so that a shape Box2D cannot take is refused before anything changes.
+  std::vector<b2PolygonShape> fixtures;
+  for (const std::vector<Vec2>& piece : box2d_convex_pieces(shape))
+  {
+    b2Vec2 v[b2_maxPolygonVertices];
+    for (std::size_t k = 0; k < piece.size(); ++k)
+    {
+      const Vec2 p = (piece[k] - c) * u.length;
+      v[k].Set(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+    for (std::size_t k = 0; k < piece.size(); ++k)
+      require(b2Distance(v[k], v[(k + 1) % piece.size()]) > kMinFixtureEdge &&
+                  polygon_area(piece) > 0.0,
+              "a particle has an edge of " +
+                  std::to_string((piece[k] - piece[(k + 1) % piece.size()]).norm() * 1e3) +
+                  " mm, shorter than Box2D's welding distance (" +
+                  std::to_string(kMinFixtureEdge / u.length * 1e3) + " mm)",
+              "use dem.engine = \"polygon\" for such fine shapes, or raise "
+              "effects.breakage.min_fragment_fraction",
+              kWhere);
+    b2PolygonShape ps;
+    ps.Set(v, static_cast<int>(piece.size()));
+    fixtures.push_back(ps);
+  }
+
+  std::uint32_t i;
+  if (!s.free_slots.empty())
+  {
+    // Reuse the lowest free slot (deterministic), with a new generation.
+    const auto lowest = std::min_element(s.free_slots.begin(), s.free_slots.end());
+    i = *lowest;
+    *lowest = s.free_slots.back();
+    s.free_slots.pop_back();
+  }
+  else
+  {
+    i = static_cast<std::uint32_t>(s.alive.size());
+    s.body.push_back(nullptr);
+    s.generation.push_back(0);
+    s.alive.push_back(0);
+    s.fixed.push_back(0);
+    s.smooth.push_back(0);
+    s.material.push_back(0);
+    s.area.push_back(0.0);
+    s.mass_si.push_back(0.0);
+    s.vertex_begin.push_back(0);
+    s.vertex_count.push_back(0);
+    s.contact_force.emplace_back(0.0, 0.0);
+    s.on_ring.push_back(0);
+    s.ring_normal.emplace_back(0.0, 0.0);
+    s.ring_target.push_back(0.0);
+  }
+  const MaterialDef& m = s.def.materials[static_cast<std::size_t>(def.material)];
+  b2BodyDef bd;
+  bd.type = def.fixed ? b2_kinematicBody : b2_dynamicBody;
+  bd.position.Set(static_cast<float>(c.x() * u.length), static_cast<float>(c.y() * u.length));
+  bd.angle = 0.0f;
+  const Vec2 v = def.velocity * u.velocity();
+  bd.linearVelocity.Set(static_cast<float>(v.x()), static_cast<float>(v.y()));
+  bd.angularVelocity = static_cast<float>(def.angular_velocity / u.time);
+  bd.allowSleep = false;
+  bd.awake = true;
+  bd.userData.pointer = static_cast<std::uintptr_t>(i) + 1;
+  b2Body* b = s.world.CreateBody(&bd);
+  // Box2D density: mass per Box2D unit area = rho t M / L^2.
+  const double density = m.density * s.def.dem.thickness * u.mass / (u.length * u.length);
+  for (const b2PolygonShape& ps : fixtures)
+  {
+    b2FixtureDef fd;
+    fd.shape = &ps;
+    fd.density = static_cast<float>(density);
+    fd.friction = static_cast<float>(s.friction);
+    fd.restitution = 0.0f;
+    b->CreateFixture(&fd);
+  }
+
+  s.body[i] = b;
+  s.alive[i] = 1;
+  s.fixed[i] = def.fixed ? 1 : 0;
+  s.smooth[i] = 0;
+  s.material[i] = def.material;
+  s.area[i] = shape.area();
+  s.mass_si[i] = m.density * shape.area() * s.def.dem.thickness;
+  s.on_ring[i] = 0;
+  s.contact_force[i].setZero();
+  s.vertex_begin[i] = static_cast<std::uint32_t>(s.local_vertices.size());
+  s.vertex_count[i] = static_cast<std::uint32_t>(shape.n_vertices());
+  for (const Vec2& p : shape.vertices())
+    s.local_vertices.push_back(p - c);
+  ++s.n_alive;
+  if (!def.fixed && (s.m_min == 0.0 || s.mass_si[i] < s.m_min))
+  {
+    s.m_min = s.mass_si[i];
+    s.refresh_time_step();
+  }
+  return ParticleId{i, s.generation[i]};
+}
+
+void Box2dEngine::remove_particle(ParticleId id)
+{
+  Impl& s = *impl_;
+  const std::uint32_t i = s.slot_of(id);
+  s.world.DestroyBody(s.body[i]);
+  s.body[i] = nullptr;
+  s.alive[i] = 0;
+  s.on_ring[i] = 0;
+  ++s.generation[i];
+  s.free_slots.push_back(i);
+  --s.n_alive;
+  // Forget the last step's contacts of i (they no longer exist).
+  s.records.erase(std::remove_if(s.records.begin(), s.records.end(),
+                                 [i](const Impl::ContactRecord& r)
+                                 { return r.a == i || r.b == i; }),
+                  s.records.end());
+  // Compact the vertex pool when more than half of it is garbage.
+  std::size_t live = 0;
+  for (std::uint32_t k = 0; k < s.alive.size(); ++k)
+    if (s.alive[k])
+      live += s.vertex_count[k];
+  if (2 * live < s.local_vertices.size())
+  {
+    std::vector<Vec2> local;
+    local.reserve(2 * live);
+    for (std::uint32_t k = 0; k < s.alive.size(); ++k)
+    {
+      if (!s.alive[k])
+        continue;
+      const std::uint32_t b = s.vertex_begin[k];
+      s.vertex_begin[k] = static_cast<std::uint32_t>(local.size());
+      for (std::uint32_t v = 0; v < s.vertex_count[k]; ++v)
+        local.push_back(s.local_vertices[b + v]);
+    }
+    s.local_vertices.swap(local);
+  }
+  if (!s.fixed[i] && s.mass_si[i] <= s.m_min)
+  {
+    s.m_min = 0.0;
+    for (std::uint32_t k = 0; k < s.alive.size(); ++k)
+      if (s.alive[k] && !s.fixed[k] && (s.m_min == 0.0 || s.mass_si[k] < s.m_min))
+        s.m_min = s.mass_si[k];
+    s.refresh_time_step();
+  }
+}
+
+bool Box2dEngine::alive(ParticleId id) const
+{
+  const Impl& s = *impl_;
+  return id.index < s.alive.size() && s.alive[id.index] && s.generation[id.index] == id.generation;
+}
+
+std::size_t Box2dEngine::n_particles() const
+{
+  return impl_->n_alive;
+}
+
+double Box2dEngine::time_step() const
+{
+  return impl_->dt;
+}
+
+double Box2dEngine::mass(ParticleId id) const
+{
+  return impl_->body[impl_->slot_of(id)]->GetMass() / impl_->units.mass;
+}
+
+double Box2dEngine::moment_of_inertia(ParticleId id) const
+{
+  // GetInertia() is about the body origin (the polygon's centroid); Box2D's own centre of
+  // mass is the same point to float precision, so no parallel-axis term is needed.
+  const b2Body* b = impl_->body[impl_->slot_of(id)];
+  const b2Vec2 lc = b->GetLocalCenter();
+  const double about_centre = b->GetInertia() - b->GetMass() * b2Dot(lc, lc);
+  return about_centre / impl_->units.inertia();
+}
+
+std::size_t Box2dEngine::n_fixtures(ParticleId id) const
+{
+  std::size_t n = 0;
+  for (const b2Fixture* f = impl_->body[impl_->slot_of(id)]->GetFixtureList(); f; f = f->GetNext())
+    ++n;
+  return n;
+}
+
+void Box2dEngine::set_velocity(ParticleId id, const Vec2& velocity, double angular_velocity)
+{
+  Impl& s = *impl_;
+  b2Body* b = s.body[s.slot_of(id)];
+  const Vec2 v = velocity * s.units.velocity();
+  b->SetLinearVelocity(b2Vec2(static_cast<float>(v.x()), static_cast<float>(v.y())));
+  b->SetAngularVelocity(static_cast<float>(angular_velocity / s.units.time));
+}
+
+void Box2dEngine::set_friction_coefficient(double mu)
+{
+  Impl& s = *impl_;
+  require(s.def.effects.friction.has_value(),
+          "friction is changed, but the scene does not declare [effects.friction]",
+          "declare [effects.friction] in the scene", kWhere);
+  require(mu >= 0.0 && std::isfinite(mu), "the friction coefficient must be >= 0", "", kWhere);
+  s.friction = mu;
+  for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+    if (s.alive[i] && !s.smooth[i])
+      for (b2Fixture* f = s.body[i]->GetFixtureList(); f; f = f->GetNext())
+        f->SetFriction(static_cast<float>(mu));
+  // Existing contacts keep the friction mixed at their creation unless reset.
+  for (b2Contact* c = s.world.GetContactList(); c; c = c->GetNext())
+    c->ResetFriction();
+}
+
+ConvexPolygon Box2dEngine::shape(ParticleId id) const
+{
+  std::vector<Vec2> v;
+  impl_->world_vertices(impl_->slot_of(id), v);
+  return ConvexPolygon(std::move(v));
+}
+
+// ---------------------------------------------------------------------------------------
+// Stepping
+
+void Box2dEngine::step(int n_cycles)
+{
+  Impl& s = *impl_;
+  require(n_cycles >= 0, "step: negative number of cycles", "", kWhere);
+  if (n_cycles > 0)
+  {
+    require(s.dt > 0.0, "the Box2D engine has no free particle to set its time step by",
+            "add particles before stepping", kWhere);
+    s.stress_accumulator.setZero();
+    s.stress_steps = 0;
+  }
+  const float dt = static_cast<float>(s.dt * s.units.time);
+  for (int k = 0; k < n_cycles; ++k)
+  {
+    if (s.boundary == BoundaryType::rubber_ring && ++s.steps_since_ring >= kRingRefreshSteps)
+      s.update_ring();
+    if (s.boundary == BoundaryType::servo_walls)
+      s.drive_walls();
+    if (s.boundary == BoundaryType::rubber_ring)
+      s.prescribe_ring(false);
+    s.records.clear();
+    for (Vec2& f : s.contact_force)
+      f.setZero();
+    s.world.Step(dt, s.def.dem.box2d_velocity_iterations, s.def.dem.box2d_position_iterations);
+    if (s.boundary == BoundaryType::rubber_ring)
+      s.prescribe_ring(true);
+    s.stress_accumulator += s.stress_sum();
+    ++s.stress_steps;
+    ++s.cycles;
+  }
+}
+
+void Box2dEngine::Impl::prescribe_ring(bool after_step)
+{
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+  {
+    if (!alive[i] || !on_ring[i] || fixed[i])
+      continue;
+    b2Body* b = body[i];
+    const Vec2& n = ring_normal[i];
+    if (!after_step)
+      ring_target[i] = (gradient * (position(i) - ring_centre)).dot(n);
+    const Vec2 v = velocity(i);
+    const double dv = ring_target[i] - v.dot(n); // m/s, what the contacts changed
+    const Vec2 vb = (v + dv * n) * units.velocity();
+    b->SetLinearVelocity(b2Vec2(static_cast<float>(vb.x()), static_cast<float>(vb.y())));
+    if (after_step && dv != 0.0)
+    {
+      // The position moved with the changed normal velocity during the step: put it back.
+      const Vec2 x = (position(i) + dv * dt * n) * units.length;
+      b->SetTransform(b2Vec2(static_cast<float>(x.x()), static_cast<float>(x.y())), b->GetAngle());
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Reports
+
+void Box2dEngine::contact_loads(std::vector<ContactLoad>& out) const
+{
+  const Impl& s = *impl_;
+  const std::size_t first = out.size();
+  for (const Impl::ContactRecord& r : s.records)
+  {
+    const ParticleId a{r.a, s.generation[r.a]}, b{r.b, s.generation[r.b]};
+    out.push_back({a, b, r.point, -r.force});
+    out.push_back({b, a, r.point, r.force});
+  }
+  std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+                   [](const ContactLoad& x, const ContactLoad& y)
+                   { return x.particle < y.particle; });
+}
+
+void Box2dEngine::particle_states(std::vector<ParticleState>& out) const
+{
+  const Impl& s = *impl_;
+  for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+    if (s.alive[i])
+    {
+      ParticleState st;
+      st.id = ParticleId{i, s.generation[i]};
+      st.position = s.position(i);
+      st.angle = s.body[i]->GetAngle();
+      st.velocity = s.velocity(i);
+      st.angular_velocity = s.body[i]->GetAngularVelocity() * s.units.time;
+      st.material = s.material[i];
+      st.on_boundary = s.on_ring[i] != 0;
+      st.fixed = s.fixed[i] != 0;
+      out.push_back(st);
+    }
+}
+
+void Box2dEngine::apply_breakage(const std::vector<BreakageEvent>& events,
+                                 std::vector<ParticleId>& children)
+{
+  Impl& s = *impl_;
+  // Reason: as the polygon engine; children from rubble::split add up to 1e-12.
+  constexpr double kAreaMismatch = 1e-9;
+  for (const BreakageEvent& e : events)
+  {
+    const std::uint32_t p = s.slot_of(e.parent);
+    const double parent_area = s.area[p];
+    require(std::abs(e.child_a.area() + e.child_b.area() - parent_area) <=
+                kAreaMismatch * parent_area,
+            "a breakage event's children do not add up to the parent's area",
+            "make the children with rubble::split of the parent's current shape", kWhere);
+    const Vec2 x = s.position(p), v = s.velocity(p);
+    const double w = s.body[p]->GetAngularVelocity() * s.units.time;
+    const int material = s.material[p];
+    const bool fixed = s.fixed[p] != 0;
+    remove_particle(e.parent);
+    for (const ConvexPolygon* child : {&e.child_a, &e.child_b})
+    {
+      const Vec2 r = child->centroid() - x;
+      children.push_back(add_particle(ParticleDef{*child, material, v + w * perp(r), w, fixed}));
+    }
+  }
+}
+
+Mat2 Box2dEngine::Impl::stress_sum() const
+{
+  Mat2 sum = Mat2::Zero();
+  if (boundary == BoundaryType::rubber_ring)
+  {
+    // The ring's reaction, as in the polygon engine: R_p = -(f_p . n_p) n_p on each boundary
+    // particle, with f_p the contact forces of the step (gravity is not a contact force).
+    for (std::uint32_t i = 0; i < alive.size(); ++i)
+      if (alive[i] && !fixed[i] && on_ring[i])
+      {
+        const Vec2& n = ring_normal[i];
+        sum += (position(i) - ring_centre) * (-contact_force[i].dot(n) * n).transpose();
+      }
+    return sum;
+  }
+  for (const ContactRecord& r : records)
+  {
+    if (!fixed[r.b])
+      sum += (r.point - position(r.b)) * r.force.transpose();
+    if (!fixed[r.a])
+      sum -= (r.point - position(r.a)) * r.force.transpose();
+  }
+  return sum;
+}
+
+AssemblyStress Box2dEngine::assembly_stress() const
+{
+  const Impl& s = *impl_;
+  const Mat2 sum =
+      s.stress_steps > 0 ? Mat2(s.stress_accumulator / s.stress_steps) : s.stress_sum();
+  const double area = s.enclosed_area();
+  AssemblyStress out;
+  if (area <= 0.0)
+    return out;
+  out.tensor = -0.5 * (sum + sum.transpose()) / (area * s.def.dem.thickness);
+  const double m = 0.5 * out.tensor.trace();
+  const double r = std::sqrt(0.25 * std::pow(out.tensor(0, 0) - out.tensor(1, 1), 2) +
+                             out.tensor(0, 1) * out.tensor(0, 1));
+  out.sigma_1 = m + r;
+  out.sigma_2 = m - r;
+  return out;
+}
+
+DemDiagnostics Box2dEngine::diagnostics() const
+{
+  const Impl& s = *impl_;
+  DemDiagnostics d;
+  d.cycles = s.cycles;
+  // Contacts: body pairs that carried a normal force in the last step (a multi-fixture body
+  // may touch a neighbour with several fixtures: counted once).
+  s.pair_keys.clear();
+  double normal = 0.0;
+  for (const Impl::ContactRecord& r : s.records)
+  {
+    s.pair_keys.push_back((static_cast<std::uint64_t>(std::min(r.a, r.b)) << 32) |
+                          std::max(r.a, r.b));
+    normal += r.normal_force;
+  }
+  std::sort(s.pair_keys.begin(), s.pair_keys.end());
+  d.n_contacts = static_cast<std::size_t>(std::unique(s.pair_keys.begin(), s.pair_keys.end()) -
+                                          s.pair_keys.begin());
+  std::size_t n_free = 0;
+  double resultant = 0.0;
+  for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+    if (s.alive[i] && !s.fixed[i])
+    {
+      ++n_free;
+      const b2Body* b = s.body[i];
+      const double m = b->GetMass() / s.units.mass;
+      const double inertia = b->GetInertia() / s.units.inertia();
+      const double w = b->GetAngularVelocity() * s.units.time;
+      d.kinetic_energy += 0.5 * m * s.velocity(i).squaredNorm() + 0.5 * inertia * w * w;
+      Vec2 f = s.contact_force[i];
+      if (s.def.effects.gravity)
+        f += m * s.def.effects.gravity->acceleration;
+      if (s.on_ring[i])
+        f -= f.dot(s.ring_normal[i]) * s.ring_normal[i];
+      resultant += f.norm();
+    }
+  if (n_free > 0)
+    d.coordination_number = 2.0 * static_cast<double>(d.n_contacts) / n_free;
+  if (normal > 0.0 && n_free > 0)
+    d.unbalanced_force_ratio = (resultant / n_free) / (normal / s.records.size());
+  return d;
+}
+
+std::vector<std::string> Box2dEngine::substitutions() const
+{
+  const Impl& s = *impl_;
+  std::vector<std::string> out;
+  out.push_back("contact law: Box2D's rigid non-penetration contacts (sequential impulses, "
+                "slop 0.25 mm) replace the overlap-area law; dem.normal_stiffness_n_m only sets "
+                "the time step (safety x sqrt(m_min / k_n), as the polygon engine)");
+  if (s.def.effects.friction)
+    out.push_back("effects.friction: Coulomb friction in Box2D's contact solver; there is no "
+                  "tangential spring (dem.tangential_stiffness_n_m is not used)");
+  if (s.def.effects.local_damping)
+    out.push_back("effects.local_damping: Box2D has no Cundall local damping; not applied, "
+                  "its substitute is restitution 0 (perfectly inelastic contacts)");
+  if (s.def.effects.viscous_damping)
+    out.push_back("effects.viscous_damping: Box2D has no contact dashpot; not applied, its "
+                  "substitute is restitution 0 (perfectly inelastic contacts)");
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Boundaries
+
+double Box2dEngine::Impl::enclosed_area() const
+{
+  if (boundary == BoundaryType::rubber_ring)
+    return ring_polygon.size() >= 3 ? polygon_area(ring_polygon) : 0.0;
+  if (boundary == BoundaryType::servo_walls)
+  {
+    const double left = position(walls[0]).x() + wall_half[0];
+    const double right = position(walls[1]).x() - wall_half[1];
+    const double bottom = position(walls[2]).y() + wall_half[2];
+    const double top = position(walls[3]).y() - wall_half[3];
+    return (right - left) * (top - bottom);
+  }
+  std::vector<Vec2> points, v;
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+    if (alive[i] && !fixed[i])
+    {
+      world_vertices(i, v);
+      points.insert(points.end(), v.begin(), v.end());
+    }
+  std::vector<std::size_t> h, order;
+  convex_hull(points, h, order);
+  return hull_area(points, h);
+}
+
+void Box2dEngine::set_boundary(BoundaryType type)
+{
+  Impl& s = *impl_;
+  require(s.boundary == BoundaryType::none, "the boundary is already set",
+          "set the boundary once, before the first stage", kWhere);
+  require(s.n_alive > 0, "a boundary needs particles to enclose", "add the particles first",
+          kWhere);
+  s.boundary = type;
+  if (type == BoundaryType::rubber_ring)
+    s.update_ring();
+  else if (type == BoundaryType::servo_walls)
+  {
+    Box2 b{Vec2::Constant(1e300), Vec2::Constant(-1e300)};
+    std::vector<Vec2> v;
+    for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+      if (s.alive[i] && !s.fixed[i])
+      {
+        s.world_vertices(i, v);
+        for (const Vec2& p : v)
+        {
+          b.lower = b.lower.cwiseMin(p);
+          b.upper = b.upper.cwiseMax(p);
+        }
+      }
+    const double t = b.extent().maxCoeff();
+    const double x0 = b.lower.x(), x1 = b.upper.x(), y0 = b.lower.y(), y1 = b.upper.y();
+    auto wall = [&](double a, double c, double d, double e)
+    {
+      return add_particle(
+                 {ConvexPolygon({{a, c}, {d, c}, {d, e}, {a, e}}), 0, {0.0, 0.0}, 0.0, true})
+          .index;
+    };
+    s.walls[0] = wall(x0 - t, y0 - t, x0, y1 + t); // left
+    s.walls[1] = wall(x1, y0 - t, x1 + t, y1 + t); // right
+    s.walls[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
+    s.walls[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
+    for (int k = 0; k < 4; ++k)
+    {
+      s.wall_half[k] = 0.5 * t;
+      const std::uint32_t w = s.walls[k];
+      s.smooth[w] = 1;
+      for (b2Fixture* f = s.body[w]->GetFixtureList(); f; f = f->GetNext())
+        f->SetFriction(0.0f);
+    }
+  }
+}
+
+void Box2dEngine::set_boundary_velocity_gradient(const Mat2& velocity_gradient)
+{
+  require(velocity_gradient.allFinite(), "the boundary velocity gradient is not finite", "",
+          kWhere);
+  impl_->gradient = velocity_gradient;
+}
+
+void Box2dEngine::Impl::update_ring()
+{
+  steps_since_ring = 0;
+  hull_points.clear();
+  hull_owner.clear();
+  std::vector<Vec2>& v = ring_polygon; // scratch until rebuilt below
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+  {
+    on_ring[i] = 0;
+    if (!alive[i] || fixed[i])
+      continue;
+    world_vertices(i, v);
+    for (const Vec2& p : v)
+    {
+      hull_points.push_back(p);
+      hull_owner.push_back(i);
+    }
+  }
+  convex_hull(hull_points, hull, hull_order);
+  for (std::size_t h : hull)
+    on_ring[hull_owner[h]] = 1;
+
+  // The boundary: the convex polygon through the boundary particles' centres.
+  hull_points.clear();
+  hull_owner.clear();
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+    if (alive[i] && on_ring[i])
+    {
+      hull_points.push_back(position(i));
+      hull_owner.push_back(i);
+    }
+  convex_hull(hull_points, hull, hull_order);
+  ring_polygon.clear();
+  for (std::size_t h : hull)
+    ring_polygon.push_back(hull_points[h]);
+  double a2 = 0.0;
+  Vec2 m = Vec2::Zero(), mean = Vec2::Zero();
+  for (const Vec2& p : hull_points)
+    mean += p;
+  if (!hull_points.empty())
+    mean /= static_cast<double>(hull_points.size());
+  const std::size_t n = ring_polygon.size();
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const Vec2 p = ring_polygon[k] - mean, q = ring_polygon[(k + 1) % n] - mean;
+    const double c = cross(p, q);
+    a2 += c;
+    m += c * (p + q);
+  }
+  ring_centre = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
+
+  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
+  // the radial direction for the others.
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+    if (alive[i] && on_ring[i])
+    {
+      const Vec2 r = position(i) - ring_centre;
+      ring_normal[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
+    }
+  for (std::size_t k = 0; k < n && n >= 3; ++k)
+  {
+    const Vec2& prev = ring_polygon[(k + n - 1) % n];
+    const Vec2& here = ring_polygon[k];
+    const Vec2& next = ring_polygon[(k + 1) % n];
+    const Vec2 e1 = here - prev, e2 = next - here;
+    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
+    if (bisector.norm() > 0.0)
+      ring_normal[hull_owner[hull[k]]] = bisector / bisector.norm();
+  }
+}
+
+void Box2dEngine::Impl::drive_walls()
+{
+  const double left = position(walls[0]).x() + wall_half[0];
+  const double right = position(walls[1]).x() - wall_half[1];
+  const double bottom = position(walls[2]).y() + wall_half[2];
+  const double top = position(walls[3]).y() - wall_half[3];
+  const Vec2 c(0.5 * (left + right), 0.5 * (bottom + top));
+  const double vx[2] = {(gradient * Vec2(left - c.x(), 0.0)).x(),
+                        (gradient * Vec2(right - c.x(), 0.0)).x()};
+  const double vy[2] = {(gradient * Vec2(0.0, bottom - c.y())).y(),
+                        (gradient * Vec2(0.0, top - c.y())).y()};
+  const float L = static_cast<float>(units.velocity());
+  body[walls[0]]->SetLinearVelocity(b2Vec2(static_cast<float>(vx[0]) * L, 0.0f));
+  body[walls[1]]->SetLinearVelocity(b2Vec2(static_cast<float>(vx[1]) * L, 0.0f));
+  body[walls[2]]->SetLinearVelocity(b2Vec2(0.0f, static_cast<float>(vy[0]) * L));
+  body[walls[3]]->SetLinearVelocity(b2Vec2(0.0f, static_cast<float>(vy[1]) * L));
+}
+
+BoundaryState Box2dEngine::boundary_state() const
+{
+  const Impl& s = *impl_;
+  BoundaryState b;
+  b.type = s.boundary;
+  if (s.boundary == BoundaryType::none)
+    return b;
+  double solid = 0.0;
+  if (s.boundary == BoundaryType::servo_walls)
+  {
+    const double left = s.position(s.walls[0]).x() + s.wall_half[0];
+    const double right = s.position(s.walls[1]).x() - s.wall_half[1];
+    const double bottom = s.position(s.walls[2]).y() + s.wall_half[2];
+    const double top = s.position(s.walls[3]).y() - s.wall_half[3];
+    b.polygon = {{left, bottom}, {right, bottom}, {right, top}, {left, top}};
+    b.n_boundary_particles = 4;
+    for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+      if (s.alive[i] && !s.fixed[i])
+        solid += s.area[i];
+  }
+  else
+  {
+    b.polygon = s.ring_polygon;
+    if (s.ring_polygon.size() < 3)
+      return b;
+    // Inner particles count whole; boundary particles by their part inside the polygon.
+    // Box2D's overlaps are within its slop (0.25 mm): not subtracted.
+    const ConvexPolygon ring(s.ring_polygon);
+    Overlap o;
+    std::vector<Vec2> v;
+    for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+    {
+      if (!s.alive[i] || s.fixed[i])
+        continue;
+      if (!s.on_ring[i])
+        solid += s.area[i];
+      else
+      {
+        ++b.n_boundary_particles;
+        s.world_vertices(i, v);
+        const ConvexPolygon p(v);
+        intersect(p, ring, o);
+        solid += o.area;
+      }
+    }
+  }
+  Box2 box{b.polygon.front(), b.polygon.front()};
+  double a2 = 0.0;
+  Vec2 m = Vec2::Zero();
+  const Vec2 o = b.polygon.front();
+  for (std::size_t k = 0; k < b.polygon.size(); ++k)
+  {
+    const Vec2& p = b.polygon[k];
+    box.lower = box.lower.cwiseMin(p);
+    box.upper = box.upper.cwiseMax(p);
+    const Vec2 u = p - o, w = b.polygon[(k + 1) % b.polygon.size()] - o;
+    a2 += cross(u, w);
+    m += cross(u, w) * (u + w);
+  }
+  b.area = 0.5 * a2;
+  b.centre = a2 > 0.0 ? Vec2(o + m / (3.0 * a2)) : o;
+  b.width = box.extent().x();
+  b.height = box.extent().y();
+  b.solid_area = solid;
+  return b;
+}
+
+} // namespace rubble::dem
