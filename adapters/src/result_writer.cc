@@ -247,6 +247,8 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
   j["built"] = {
       {"dem_engine", report.dem_built ? nlohmann::json(scene.dem.engine) : nullptr},
       {"crack_solver", report.crack_solver_built ? nlohmann::json(scene.crack.solver) : nullptr}};
+  if (report.dem_built)
+    j["substitutions"] = report.dem_substitutions;
   j["wall_time_s"] = report.wall_seconds;
 
   std::vector<std::string> files{"summary.json"};

@@ -792,6 +792,10 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
             d.real("time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 0.5),
                    "time step = safety x sqrt(m_min / k_n); beyond 0.5 the explicit scheme is not "
                    "reliably stable for dense assemblies (measured: 0.8 never becomes static)");
+            d.integer("box2d_velocity_iterations", s.dem.box2d_velocity_iterations, closed(1, 1000),
+                      "box2d engine only: velocity iterations of Box2D's contact solver per step");
+            d.integer("box2d_position_iterations", s.dem.box2d_position_iterations, closed(1, 1000),
+                      "box2d engine only: position iterations of Box2D's contact solver per step");
           });
 
   r.table(

@@ -92,6 +92,7 @@ RunReport Simulation::run(const ProgressFn& progress)
   {
     std::unique_ptr<DemEngine> dem = registry_.make_dem_engine(scene_);
     report.dem_built = true;
+    report.dem_substitutions = dem->substitutions();
     const ParticleSet& set = report.particles;
     for (std::size_t i = 0; i < set.shapes.size(); ++i)
       dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});

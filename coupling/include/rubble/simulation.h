@@ -57,6 +57,8 @@ struct RunReport
   double wall_seconds = 0.0; ///< s, for the whole run
   bool dem_built = false;    ///< a DEM engine was built (the scene has stages)
   bool crack_solver_built = false;
+  /// What the DEM engine did instead of something declared (DemEngine::substitutions()).
+  std::vector<std::string> dem_substitutions;
 };
 
 class Simulation

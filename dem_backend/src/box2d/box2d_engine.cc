@@ -133,6 +133,11 @@ struct Box2dEngine::Impl final : public b2ContactListener
   int steps_since_ring = 0;
   std::uint32_t walls[4] = {0, 0, 0, 0};
   double wall_half[4] = {0.0, 0.0, 0.0, 0.0}; ///< m, half thickness of each wall
+  /// m, where the gradient puts each wall's inner face (x for left/right, y for bottom/top);
+  /// the wall follows it on a spring (see drive_walls).
+  double wall_target[4] = {0.0, 0.0, 0.0, 0.0};
+  double wall_stiffness[4] = {0.0, 0.0, 0.0, 0.0}; ///< N/m
+  double wall_damping[4] = {0.0, 0.0, 0.0, 0.0};   ///< N s/m
   std::vector<Vec2> hull_points;
   std::vector<std::uint32_t> hull_owner;
   std::vector<std::size_t> hull, hull_order;
@@ -765,13 +770,48 @@ void Box2dEngine::set_boundary(BoundaryType type)
     s.walls[1] = wall(x1, y0 - t, x1 + t, y1 + t); // right
     s.walls[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
     s.walls[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
+    // Each wall: a dynamic body (no rotation, no gravity) of the mass of a row of grains
+    // along its face, pulled towards its target by a spring of k_n per grain along the face,
+    // critically damped (see the header: velocity-controlled walls on rigid contacts make
+    // the stress chatter).
+    double mass_sum = 0.0, diameter_sum = 0.0;
+    int n_free = 0;
+    for (std::uint32_t i = 0; i < s.alive.size(); ++i)
+      if (s.alive[i] && !s.fixed[i])
+      {
+        mass_sum += s.mass_si[i];
+        diameter_sum += std::sqrt(4.0 * s.area[i] / 3.14159265358979323846);
+        ++n_free;
+      }
+    const double d_mean = diameter_sum / n_free, m_mean = mass_sum / n_free;
+    const double face[4] = {y1 - y0, y1 - y0, x1 - x0, x1 - x0};
+    const double inner[4] = {x0, x1, y0, y1};
     for (int k = 0; k < 4; ++k)
     {
       s.wall_half[k] = 0.5 * t;
+      s.wall_target[k] = inner[k];
       const std::uint32_t w = s.walls[k];
       s.smooth[w] = 1;
-      for (b2Fixture* f = s.body[w]->GetFixtureList(); f; f = f->GetNext())
+      b2Body* wb = s.body[w];
+      for (b2Fixture* f = wb->GetFixtureList(); f; f = f->GetNext())
+      {
         f->SetFriction(0.0f);
+        b2Filter filter = f->GetFilterData();
+        filter.groupIndex = -1; // the walls overlap at the corners: never collide
+        f->SetFilterData(filter);
+      }
+      const double grains = std::max(1.0, face[k] / d_mean);
+      const double mass = grains * m_mean;
+      s.wall_stiffness[k] = grains * s.def.dem.normal_stiffness;
+      s.wall_damping[k] = 2.0 * std::sqrt(s.wall_stiffness[k] * mass);
+      wb->SetType(b2_dynamicBody);
+      wb->SetFixedRotation(true);
+      wb->SetGravityScale(0.0f);
+      b2MassData md;
+      md.mass = static_cast<float>(mass * s.units.mass);
+      md.center.SetZero();
+      md.I = 0.0f;
+      wb->SetMassData(&md);
     }
   }
 }
@@ -856,20 +896,33 @@ void Box2dEngine::Impl::update_ring()
 
 void Box2dEngine::Impl::drive_walls()
 {
-  const double left = position(walls[0]).x() + wall_half[0];
-  const double right = position(walls[1]).x() - wall_half[1];
-  const double bottom = position(walls[2]).y() + wall_half[2];
-  const double top = position(walls[3]).y() - wall_half[3];
-  const Vec2 c(0.5 * (left + right), 0.5 * (bottom + top));
-  const double vx[2] = {(gradient * Vec2(left - c.x(), 0.0)).x(),
-                        (gradient * Vec2(right - c.x(), 0.0)).x()};
-  const double vy[2] = {(gradient * Vec2(0.0, bottom - c.y())).y(),
-                        (gradient * Vec2(0.0, top - c.y())).y()};
-  const float L = static_cast<float>(units.velocity());
-  body[walls[0]]->SetLinearVelocity(b2Vec2(static_cast<float>(vx[0]) * L, 0.0f));
-  body[walls[1]]->SetLinearVelocity(b2Vec2(static_cast<float>(vx[1]) * L, 0.0f));
-  body[walls[2]]->SetLinearVelocity(b2Vec2(0.0f, static_cast<float>(vy[0]) * L));
-  body[walls[3]]->SetLinearVelocity(b2Vec2(0.0f, static_cast<float>(vy[1]) * L));
+  // The targets move with the velocity gradient about their centre.
+  const Vec2 c(0.5 * (wall_target[0] + wall_target[1]), 0.5 * (wall_target[2] + wall_target[3]));
+  double v_target[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    const bool vertical = k < 2; // left, right: move along x
+    v_target[k] = vertical ? (gradient * Vec2(wall_target[k] - c.x(), 0.0)).x()
+                           : (gradient * Vec2(0.0, wall_target[k] - c.y())).y();
+    wall_target[k] += v_target[k] * dt;
+  }
+  const double inner[4] = {
+      position(walls[0]).x() + wall_half[0], position(walls[1]).x() - wall_half[1],
+      position(walls[2]).y() + wall_half[2], position(walls[3]).y() - wall_half[3]};
+  for (int k = 0; k < 4; ++k)
+  {
+    b2Body* b = body[walls[k]];
+    const bool vertical = k < 2;
+    const Vec2 v = velocity(walls[k]);
+    const double vn = vertical ? v.x() : v.y();
+    // Spring and critical damper towards the target, along the wall's normal only.
+    const double f =
+        wall_stiffness[k] * (wall_target[k] - inner[k]) + wall_damping[k] * (v_target[k] - vn);
+    const float fb = static_cast<float>(f * units.force());
+    const float vb = static_cast<float>(vn * units.velocity());
+    b->SetLinearVelocity(vertical ? b2Vec2(vb, 0.0f) : b2Vec2(0.0f, vb));
+    b->ApplyForceToCenter(vertical ? b2Vec2(fb, 0.0f) : b2Vec2(0.0f, fb), true);
+  }
 }
 
 BoundaryState Box2dEngine::boundary_state() const

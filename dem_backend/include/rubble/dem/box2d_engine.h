@@ -45,7 +45,13 @@
 ///   velocity gradient and after the step its normal velocity and position are corrected for
 ///   what the contacts changed, so that its normal motion is prescribed and its tangential
 ///   motion free. The stress is the ring's reaction, as in the polygon engine;
-/// - servo walls: four kinematic, frictionless rectangles driven along their normals.
+/// - servo walls: four frictionless rectangles that move along their normals. Substitute:
+///   rigid contacts make velocity-controlled (kinematic) walls ill-posed, the stress of a
+///   jammed packing then jumps between 0.1 and 4 MPa from one check to the next (measured on
+///   the reduced biaxial test), so each wall is a dynamic body of the mass of a row of grains
+///   along its face, pulled towards its target position (which moves with the velocity
+///   gradient) by a spring of k_n per grain along the face and a critical damper. The
+///   boundary reported is where the walls are, not their targets.
 /// Without a ring the assembly stress is Love-Weber, sum f (x) (x_c - x_p) / A, from the
 /// contact loads; both are averaged over the steps of the last step() call.
 
