@@ -20,3 +20,9 @@ add_executable(rubble cli/main.cc)
 target_link_libraries(rubble PRIVATE rubble_adapters rubble_dem rubble_fem rubble_warnings)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 set_target_properties(rubble PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The engines' gravity cross-checks (examples/crosscheck/): build/rubble-crosscheck
+add_executable(rubble-crosscheck cli/crosscheck.cc)
+target_link_libraries(rubble-crosscheck PRIVATE rubble_adapters rubble_dem
+                      nlohmann_json::nlohmann_json rubble_warnings)
+set_target_properties(rubble-crosscheck PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -8,6 +8,30 @@
 namespace rubble
 {
 
+std::vector<ConvexPolygon> arrange_in_column(const std::vector<ConvexPolygon>& shapes, double width,
+                                             double floor_y)
+{
+  double cell = 0.0;
+  for (const ConvexPolygon& p : shapes)
+    cell = std::max(cell, p.bounding_box().extent().maxCoeff());
+  // Reason for the clearance: a gap of 2 % of the extent between neighbours, so that no two
+  // particles touch when released.
+  cell *= 1.02;
+  require(width > cell, "the column is narrower than a particle", "widen the column",
+          "arrange_in_column");
+  const int per_row = static_cast<int>(width / cell);
+  const double pitch = width / per_row;
+  std::vector<ConvexPolygon> out;
+  out.reserve(shapes.size());
+  for (std::size_t k = 0; k < shapes.size(); ++k)
+  {
+    const int row = static_cast<int>(k) / per_row, col = static_cast<int>(k) % per_row;
+    const Vec2 at(-0.5 * width + (col + 0.5) * pitch, floor_y + (row + 0.6) * 1.2 * cell);
+    out.push_back(shapes[k].transformed({0.0, at - shapes[k].centroid()}));
+  }
+  return out;
+}
+
 ColumnMeasures measure_column(const std::vector<ConvexPolygon>& shapes, double floor_y,
                               double width)
 {

@@ -202,7 +202,6 @@ ColumnMeasures settle_column(const std::string& engine, int n, std::uint64_t see
   PlacementDef place;
   place.solid_fraction = 0.4;
   Assembly a = generate_assembly(types, diameters, place, random);
-  // Squeeze the loose circle into the column: shift each grain into [-w/2, w/2] by rows.
   e->add_particle(floor_def(1.0));
   e->add_particle({ConvexPolygon({{-0.5 * width - 0.1, 0},
                                   {-0.5 * width, 0},
@@ -220,25 +219,8 @@ ColumnMeasures settle_column(const std::string& engine, int n, std::uint64_t see
                    {0, 0},
                    0,
                    true});
-  const double cell = 0.06; // > the largest grain's extent (57 mm at aspect ratio 1.6: 72 mm
-                            // along its major axis, so rows are spaced by the box)
-  int row = 0, col = 0;
-  const int per_row = static_cast<int>(width / cell);
-  for (const ConvexPolygon& p : a.particles)
-  {
-    const Box2 b = p.bounding_box();
-    const double step = std::max(cell, b.extent().maxCoeff() + 0.002);
-    const Vec2 target(-0.5 * width + (col + 0.5) * (width / per_row), 0.05 + row * step * 1.2);
-    const double half = 0.5 * b.extent().x();
-    Vec2 at = target;
-    at.x() = std::clamp(at.x(), -0.5 * width + half + 0.001, 0.5 * width - half - 0.001);
-    e->add_particle({p.transformed({0.0, at - p.centroid()}), 0, {0, 0}, 0});
-    if (++col == per_row)
-    {
-      col = 0;
-      ++row;
-    }
-  }
+  for (const ConvexPolygon& p : arrange_in_column(a.particles, width, 0.0))
+    e->add_particle({p, 0, {0, 0}, 0});
   // Settle: 3 s of simulated time at least, until the unbalanced force is small.
   const int chunk = static_cast<int>(0.05 / e->time_step());
   for (int k = 0; k < 200; ++k)

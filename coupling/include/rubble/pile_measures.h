@@ -11,6 +11,12 @@
 namespace rubble
 {
 
+/// The particles moved (not rotated) into rows above the floor y = `floor_y`, between
+/// x = -width / 2 and width / 2, as many per row as cells of the largest particle's extent
+/// fit, rows 1.2 extents apart: a loose column ready to be dropped. @pre width > extent.
+std::vector<ConvexPolygon> arrange_in_column(const std::vector<ConvexPolygon>& shapes, double width,
+                                             double floor_y);
+
 struct ColumnMeasures
 {
   double solid_area = 0.0;       ///< m^2, sum of the particles' areas
