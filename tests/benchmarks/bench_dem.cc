@@ -1,7 +1,11 @@
-// Benchmark of the polygon DEM engine on the paper's 1194-particle assembly, settled into a
-// dense pile in a box under gravity (friction 0.5, local damping 0.7, Table 2 stiffness).
+// Benchmark of the DEM engines on the paper's 1194-particle assembly, settled into a dense
+// pile in a box under gravity (friction 0.5, local damping 0.7, Table 2 stiffness): the same
+// scene on the polygon engine and on Box2D (which substitutes inelastic contacts for the
+// damping and takes the same time step).
 //   build/tests/benchmarks/bench_dem --benchmark_out=bench_dem.json
-// Reports DEM steps per second and particle-steps per second (items_per_second).
+// Reports DEM steps per second, particle-steps per second (items_per_second) and wall time
+// per simulated second.
+#include "rubble/dem/box2d_engine.h"
 #include "rubble/dem/polygon_engine.h"
 #include "rubble/geometry/particle_generator.h"
 
@@ -12,13 +16,14 @@ using namespace rubble;
 
 namespace
 {
-std::unique_ptr<dem::PolygonEngine> dense_pile(int n_particles, int settle_steps)
+template <class Engine, class EngineDef>
+std::unique_ptr<DemEngine> dense_pile(int n_particles, int settle_steps)
 {
-  dem::PolygonEngineDef def;
+  EngineDef def;
   def.effects.gravity = GravityDef{};
   def.effects.friction = FrictionDef{0.5};
   def.effects.local_damping = LocalDampingDef{0.7};
-  auto engine = std::make_unique<dem::PolygonEngine>(def);
+  std::unique_ptr<DemEngine> engine = std::make_unique<Engine>(def);
   Random random(2026);
   const auto types = make_shape_types(ShapeDef{}, random);
   const auto d = sample_diameters({{0.035, 0.0}, {0.045, 0.4}, {0.057, 1.0}}, n_particles, random);
@@ -40,20 +45,38 @@ std::unique_ptr<dem::PolygonEngine> dense_pile(int n_particles, int settle_steps
   engine->step(settle_steps);
   return engine;
 }
+
+void run_pile(benchmark::State& state, DemEngine& engine)
+{
+  const int batch = 100;
+  for (auto _ : state)
+    engine.step(batch);
+  const double steps = static_cast<double>(state.iterations()) * batch;
+  state.counters["steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  // Wall seconds per simulated second: the inverse rate of simulated time.
+  state.counters["wall_s_per_simulated_s"] = benchmark::Counter(
+      steps * engine.time_step(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["time_step_s"] = engine.time_step();
+  state.counters["contacts"] = static_cast<double>(engine.diagnostics().n_contacts);
+  state.counters["coordination"] = engine.diagnostics().coordination_number;
+  state.SetItemsProcessed(static_cast<std::int64_t>(steps * 1194));
+}
 } // namespace
 
 static void BM_DensePile1194(benchmark::State& state)
 {
-  static std::unique_ptr<dem::PolygonEngine> engine = dense_pile(1194, 20000);
-  const int batch = 100;
-  for (auto _ : state)
-    engine->step(batch);
-  const double steps = static_cast<double>(state.iterations()) * batch;
-  state.counters["steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
-  state.counters["contacts"] = static_cast<double>(engine->diagnostics().n_contacts);
-  state.counters["coordination"] = engine->diagnostics().coordination_number;
-  state.SetItemsProcessed(static_cast<std::int64_t>(steps * 1194));
+  static std::unique_ptr<DemEngine> engine =
+      dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(1194, 20000);
+  run_pile(state, *engine);
 }
 BENCHMARK(BM_DensePile1194)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+static void BM_DensePile1194_Box2d(benchmark::State& state)
+{
+  static std::unique_ptr<DemEngine> engine =
+      dense_pile<dem::Box2dEngine, dem::Box2dEngineDef>(1194, 20000);
+  run_pile(state, *engine);
+}
+BENCHMARK(BM_DensePile1194_Box2d)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 BENCHMARK_MAIN();

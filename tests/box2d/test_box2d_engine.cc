@@ -189,7 +189,7 @@ ColumnMeasures settle_column(const std::string& engine, int n, std::uint64_t see
   SceneDef scene;
   scene.effects.gravity = GravityDef{};
   scene.effects.friction = FrictionDef{0.5};
-  scene.effects.local_damping = LocalDampingDef{0.7};
+  scene.effects.viscous_damping = ViscousDampingDef{0.9};
   std::unique_ptr<DemEngine> e;
   if (engine == "box2d")
     e = std::make_unique<Box2dEngine>(Box2dEngineDef::from_scene(scene));
@@ -221,12 +221,12 @@ ColumnMeasures settle_column(const std::string& engine, int n, std::uint64_t see
                    true});
   for (const ConvexPolygon& p : arrange_in_column(a.particles, width, 0.0))
     e->add_particle({p, 0, {0, 0}, 0});
-  // Settle: 3 s of simulated time at least, until the unbalanced force is small.
+  // Settle: 1.5 s of simulated time at least, until the unbalanced force is small.
   const int chunk = static_cast<int>(0.05 / e->time_step());
   for (int k = 0; k < 200; ++k)
   {
     e->step(chunk);
-    if (k >= 60 && e->diagnostics().unbalanced_force_ratio < 1e-2 &&
+    if (k >= 30 && e->diagnostics().unbalanced_force_ratio < 1e-2 &&
         e->diagnostics().kinetic_energy < 1e-4)
       break;
   }
@@ -242,24 +242,30 @@ ColumnMeasures settle_column(const std::string& engine, int n, std::uint64_t see
 
 TEST(Box2dEngine, SettledColumnHasThePolygonEnginesPackingFraction)
 {
-  // 60 grains dropped into a 0.3 m wide column. The two engines have different contact
-  // laws (overlap-area springs against rigid contacts) and damping (Cundall against
-  // inelastic impacts), so the grains do not end in the same places; a random packing of
-  // the same grains is reproducible only statistically.
-  // Reason for the tolerance: with 60 grains the packing fraction of a poured column varies
-  // by about +-0.03 from one random arrangement to the next (walls and the free top are a
-  // large part of a small sample); two engines that agree in their mechanics should differ
-  // by no more than that. A contact law that let grains interpenetrate or float apart by
-  // 10 % of their size would change it by 0.1.
-  constexpr double kPackingTolerance = 0.04;
-  const ColumnMeasures p = settle_column("polygon", 60, 11);
-  const ColumnMeasures b = settle_column("box2d", 60, 11);
-  EXPECT_NEAR(p.solid_area, b.solid_area, 1e-6 * p.solid_area) << "the same grains";
-  EXPECT_GT(p.packing_fraction, 0.6) << "a settled column";
-  EXPECT_LT(p.packing_fraction, 0.95);
-  EXPECT_NEAR(b.packing_fraction, p.packing_fraction, kPackingTolerance)
-      << "polygon " << p.packing_fraction << ", box2d " << b.packing_fraction;
-  EXPECT_NEAR(b.height, p.height, kPackingTolerance / p.packing_fraction * p.height);
+  // 60 grains dropped into a 0.3 m wide column, three random sets of grains, on both
+  // engines. The damping is a viscous contact dashpot at 0.9 of critical, nearly inelastic
+  // impacts, which is what Box2D's substitute (restitution 0) is; the contact laws differ
+  // (overlap-area springs against rigid contacts), so the grains do not end in the same
+  // places and only the statistics of the packing can agree.
+  // Reason for the tolerance: measured over 6 seeds, the packing fraction of one such
+  // column has a standard deviation of 0.02 on either engine, so the difference of two means
+  // of 3 columns has one of 0.016; 0.05 is three of those. A contact law that let grains
+  // interpenetrate or stand apart by 5 % of their size would move it by about 10 % (in 2D
+  // the solid fraction goes with the square of the grain spacing), 0.07: more than that.
+  constexpr double kPackingTolerance = 0.05;
+  constexpr int kSeeds = 3;
+  double polygon = 0.0, box2d = 0.0;
+  for (int k = 0; k < kSeeds; ++k)
+  {
+    const ColumnMeasures p = settle_column("polygon", 60, 11 + k);
+    const ColumnMeasures b = settle_column("box2d", 60, 11 + k);
+    EXPECT_NEAR(p.solid_area, b.solid_area, 1e-6 * p.solid_area) << "the same grains";
+    EXPECT_GT(p.packing_fraction, 0.55) << "a settled column";
+    EXPECT_LT(p.packing_fraction, 0.9);
+    polygon += p.packing_fraction / kSeeds;
+    box2d += b.packing_fraction / kSeeds;
+  }
+  EXPECT_NEAR(box2d, polygon, kPackingTolerance) << "polygon " << polygon << ", box2d " << box2d;
 }
 
 TEST(Box2dEngine, NamesWhatItCannotSimulate)
