@@ -796,6 +796,9 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                       "box2d engine only: velocity iterations of Box2D's contact solver per step");
             d.integer("box2d_position_iterations", s.dem.box2d_position_iterations, closed(1, 1000),
                       "box2d engine only: position iterations of Box2D's contact solver per step");
+            d.real("box2d_length_scale", s.dem.box2d_length_scale, kOne, closed(1.0, 1000.0),
+                   "box2d engine only: Box2D length units per metre; resting polygons keep a "
+                   "gap of 0.02 units (Box2D's polygon skin less its slop)");
           });
 
   r.table(

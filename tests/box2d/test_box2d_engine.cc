@@ -68,7 +68,9 @@ ParticleDef floor_def(double half_width = 1.0)
 TEST(Box2dEngine, HonoursTheDemEngineContract)
 {
   Box2dEngine engine(plain());
-  rubble::testing::check_dem_engine_contract(engine);
+  // Reason: Box2D stores velocities in float; O(1) m/s velocities carry 1e-7 rounding.
+  constexpr double kFloatVelocity = 1e-6;
+  rubble::testing::check_dem_engine_contract(engine, kFloatVelocity);
 }
 
 TEST(Box2dEngine, ScalingRoundTripGivesBackWhatWasPutIn)
@@ -178,6 +180,15 @@ TEST(Box2dEngine, ParticleRestingOnAnotherCarriesItsWeight)
   EXPECT_NEAR(floor_on_lower.y(), w_upper + w_lower, kStatic * (w_upper + w_lower));
   EXPECT_LT(e.diagnostics().unbalanced_force_ratio, kStatic);
   EXPECT_LT(e.diagnostics().kinetic_energy, 1e-6 * w_upper * 0.1) << "at rest";
+
+  // The polygons rest Box2D's skin apart: two skins less at most the allowed skin overlap.
+  const double gap =
+      e.shape(upper).bounding_box().lower.y() - e.shape(lower).bounding_box().upper.y();
+  const double L = e.units().length;
+  // Reason: float positions of order 0.1 m x L, rounded; far below the slop.
+  constexpr double kRounding = 1e-6;
+  EXPECT_GE(gap, (2.0 * dem::kBox2dPolygonSkin - dem::kBox2dLinearSlop) / L - kRounding);
+  EXPECT_LE(gap, 2.0 * dem::kBox2dPolygonSkin / L + kRounding);
 }
 
 namespace

@@ -6,6 +6,8 @@
 #include "rubble/dem_engine.h"
 #include "rubble/geometry/split.h"
 
+#include <algorithm>
+#include <cmath>
 #include <gtest/gtest.h>
 
 namespace rubble::testing
@@ -17,13 +19,14 @@ inline ConvexPolygon square(double x, double y, double side)
 }
 
 /// Ids, generations, removal, states in id order, and breakage events that conserve area
-/// and pass on the parent's rigid-body velocity field.
-inline void check_dem_engine_contract(DemEngine& engine)
+/// and pass on the parent's rigid-body velocity field. `velocity_tolerance` (m/s) is that of
+/// the engine's storage: the default is for double precision (velocities are sums of a few
+/// products of O(1) numbers); an engine that stores them in float passes its own.
+inline void check_dem_engine_contract(DemEngine& engine, double velocity_tolerance = 1e-12)
 {
   // Reason: children's areas are computed from the split polygons; rounding only.
   constexpr double kAreaTolerance = 1e-12;
-  // Reason: velocities are sums of a few products of O(1) numbers.
-  constexpr double kVelocityTolerance = 1e-12;
+  const double kVelocityTolerance = velocity_tolerance;
 
   ASSERT_EQ(engine.n_particles(), 0u);
   const ParticleId a = engine.add_particle({square(0, 0, 0.05), 0, {1.0, 0.0}, 2.0});
@@ -78,7 +81,8 @@ inline void check_dem_engine_contract(DemEngine& engine)
         const Vec2 r = s.centroid() - parent.centroid();
         const Vec2 expected = pa.velocity + pa.angular_velocity * Vec2(-r.y(), r.x());
         EXPECT_NEAR((st.velocity - expected).norm(), 0.0, kVelocityTolerance);
-        EXPECT_DOUBLE_EQ(st.angular_velocity, pa.angular_velocity);
+        EXPECT_NEAR(st.angular_velocity, pa.angular_velocity,
+                    kVelocityTolerance * std::max(1.0, std::abs(pa.angular_velocity)));
         EXPECT_EQ(st.material, pa.material);
       }
   }

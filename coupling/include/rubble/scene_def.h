@@ -109,6 +109,9 @@ struct DemDef
   /// (Box2D's recommended values).
   int box2d_velocity_iterations = 8;
   int box2d_position_iterations = 3;
+  /// Box2D engine only: Box2D length units per metre (Box2dUnits). Box2D keeps a skin of
+  /// 2 x 0.01 units between resting polygons, 0.4 mm at 50 units/m (1 % of a 40 mm grain).
+  double box2d_length_scale = 50.0;
 };
 
 enum class ElementType

@@ -35,9 +35,14 @@ inline double polygon_area(const std::vector<Vec2>& v)
 }
 } // namespace
 
-Box2dUnits Box2dUnits::for_scene(double first_density, double thickness)
+static_assert(static_cast<float>(kBox2dPolygonSkin) == b2_polygonRadius &&
+                  static_cast<float>(kBox2dLinearSlop) == b2_linearSlop,
+              "the Box2D constants in box2d_engine.h must match this Box2D build");
+
+Box2dUnits Box2dUnits::for_scene(double length_scale, double first_density, double thickness)
 {
   Box2dUnits u;
+  u.length = length_scale;
   u.mass = u.length * u.length / (first_density * thickness);
   return u;
 }
@@ -160,7 +165,10 @@ Box2dEngine::Impl::Impl(const Box2dEngineDef& d) : def(d)
   require(dem.box2d_velocity_iterations >= 1 && dem.box2d_position_iterations >= 1,
           "Box2D needs at least one velocity and one position iteration",
           "set dem.box2d_velocity_iterations = 8 and dem.box2d_position_iterations = 3", kWhere);
-  units = Box2dUnits::for_scene(def.materials.front().density, dem.thickness);
+  require(dem.box2d_length_scale > 0.0, "the Box2D length scale must be positive",
+          "set dem.box2d_length_scale, e.g. 50", kWhere);
+  units =
+      Box2dUnits::for_scene(dem.box2d_length_scale, def.materials.front().density, dem.thickness);
   world.SetAllowSleeping(false);
   world.SetContinuousPhysics(false);
   world.SetWarmStarting(true);
@@ -693,7 +701,8 @@ std::vector<std::string> Box2dEngine::substitutions() const
   const Impl& s = *impl_;
   std::vector<std::string> out;
   out.push_back("contact law: Box2D's rigid non-penetration contacts (sequential impulses, "
-                "slop 0.25 mm) replace the overlap-area law; dem.normal_stiffness_n_m only sets "
+                "resting polygons 0.015-0.02 Box2D units apart) replace the overlap-area law; "
+                "dem.normal_stiffness_n_m only sets "
                 "the time step (safety x sqrt(m_min / k_n), as the polygon engine)");
   if (s.def.effects.friction)
     out.push_back("effects.friction: Coulomb friction in Box2D's contact solver; there is no "
@@ -951,7 +960,7 @@ BoundaryState Box2dEngine::boundary_state() const
     if (s.ring_polygon.size() < 3)
       return b;
     // Inner particles count whole; boundary particles by their part inside the polygon.
-    // Box2D's overlaps are within its slop (0.25 mm): not subtracted.
+    // Box2D's polygons do not overlap (they rest a skin apart): nothing to subtract.
     const ConvexPolygon ring(s.ring_polygon);
     Overlap o;
     std::vector<Vec2> v;

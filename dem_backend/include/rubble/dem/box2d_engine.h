@@ -8,9 +8,12 @@
 /// and converts at the boundary with Box2D:
 ///
 /// Units inside the Box2D world (Box2dUnits):
-/// - length: 1 m = kBox2dLengthScale (20) Box2D units, so that the paper's 35-57 mm grains
-///   are 0.7-1.1 units, inside the 0.1-10 units for which Box2D's tolerances are tuned
-///   (b2_linearSlop = 0.005 units = 0.25 mm);
+/// - length: 1 m = dem.box2d_length_scale Box2D units (default 50), so that the paper's
+///   35-57 mm grains are 1.75-2.85 units, inside the 0.1-10 units for which Box2D's
+///   tolerances are tuned. Box2D gives every polygon a skin of b2_polygonRadius = 0.01 units
+///   and lets skins overlap by up to b2_linearSlop = 0.005 units, so resting polygons stand
+///   0.015-0.02 units apart: 0.3-0.4 mm at 50 units/m, 1 % of a 40 mm grain (at 20 units/m
+///   it was 2 %, and the settled column's packing fraction was lower by about 0.03);
 /// - mass: chosen so that the first material's areal density (density x thickness, kg/m^2)
 ///   is 1 Box2D mass unit per unit area; 1 kg = L^2 / (rho_0 t) mass units;
 /// - time is not scaled (s); so velocity scales as L, force and impulse as M L, torque as
@@ -65,9 +68,10 @@
 namespace rubble::dem
 {
 
-/// Box2D length units per metre. Reason: maps the paper's grains (35-57 mm) to about one
-/// Box2D unit, where its fixed tolerances (linear slop 0.005) are meant to work.
-inline constexpr double kBox2dLengthScale = 20.0;
+/// Box2D's polygon skin (b2_polygonRadius) and allowed skin overlap (b2_linearSlop), in
+/// Box2D units: resting polygons are between 2 skins less the slop and 2 skins apart.
+inline constexpr double kBox2dPolygonSkin = 0.01;
+inline constexpr double kBox2dLinearSlop = 0.005;
 
 /// Box2D's largest number of polygon vertices (b2_maxPolygonVertices).
 inline constexpr std::size_t kBox2dMaxPolygonVertices = 8;
@@ -76,17 +80,18 @@ inline constexpr std::size_t kBox2dMaxPolygonVertices = 8;
 /// is the SI value times the factor.
 struct Box2dUnits
 {
-  double length = kBox2dLengthScale; ///< Box2D units per m
-  double mass = 1.0;                 ///< Box2D mass units per kg
-  double time = 1.0;                 ///< not scaled
+  double length = 50.0; ///< Box2D units per m (DemDef::box2d_length_scale)
+  double mass = 1.0;    ///< Box2D mass units per kg
+  double time = 1.0;    ///< not scaled
   double velocity() const { return length / time; }
   double force() const { return mass * length / (time * time); }
   double impulse() const { return mass * length / time; }
   double torque() const { return mass * length * length / (time * time); }
   double inertia() const { return mass * length * length; }
 
-  /// The units for a scene: the first material's density x thickness becomes 1.
-  static Box2dUnits for_scene(double first_density, double thickness);
+  /// The units for a scene: `length_scale` units per m, and the first material's
+  /// density x thickness becomes 1 mass unit per unit area.
+  static Box2dUnits for_scene(double length_scale, double first_density, double thickness);
 };
 
 /// The convex pieces (each counter-clockwise, at most `max_vertices` vertices, >= 3) that
