@@ -92,7 +92,6 @@ RunReport Simulation::run(const ProgressFn& progress)
   {
     std::unique_ptr<DemEngine> dem = registry_.make_dem_engine(scene_);
     report.dem_built = true;
-    report.dem_substitutions = dem->substitutions();
     const ParticleSet& set = report.particles;
     for (std::size_t i = 0; i < set.shapes.size(); ++i)
       dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
@@ -126,6 +125,7 @@ RunReport Simulation::run(const ProgressFn& progress)
         report.final_shapes.push_back(dem->shape(st.id));
         report.final_material.push_back(st.material);
       }
+    report.dem_substitutions = dem->substitutions(); // after the boundary is built
     report.dem_cycles = dem->diagnostics().cycles;
     report.time_step = dem->time_step();
   }

@@ -101,7 +101,7 @@ struct Box2dEngine::Impl final : public b2ContactListener
   void refresh_time_step();
   void PostSolve(b2Contact* contact, const b2ContactImpulse* impulse) override;
   void update_ring();
-  void prescribe_ring(bool after_step);
+  void drive_ring();
   void drive_walls();
   Mat2 stress_sum() const;
   double enclosed_area() const;
@@ -133,7 +133,9 @@ struct Box2dEngine::Impl final : public b2ContactListener
   Mat2 gradient = Mat2::Zero();
   std::vector<unsigned char> on_ring;
   std::vector<Vec2> ring_normal, ring_polygon;
-  std::vector<double> ring_target; ///< m/s, prescribed normal velocity of this step
+  /// m, how far each boundary particle lags behind its prescribed normal position (the
+  /// ring's spring extension), and N, the ring's normal force on it in the last step.
+  std::vector<double> ring_lag, ring_force;
   Vec2 ring_centre{0.0, 0.0};
   int steps_since_ring = 0;
   std::uint32_t walls[4] = {0, 0, 0, 0};
@@ -322,7 +324,8 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
     s.contact_force.emplace_back(0.0, 0.0);
     s.on_ring.push_back(0);
     s.ring_normal.emplace_back(0.0, 0.0);
-    s.ring_target.push_back(0.0);
+    s.ring_lag.push_back(0.0);
+    s.ring_force.push_back(0.0);
   }
   const MaterialDef& m = s.def.materials[static_cast<std::size_t>(def.material)];
   b2BodyDef bd;
@@ -356,6 +359,7 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   s.area[i] = shape.area();
   s.mass_si[i] = m.density * shape.area() * s.def.dem.thickness;
   s.on_ring[i] = 0;
+  s.ring_lag[i] = s.ring_force[i] = 0.0;
   s.contact_force[i].setZero();
   s.vertex_begin[i] = static_cast<std::uint32_t>(s.local_vertices.size());
   s.vertex_count[i] = static_cast<std::uint32_t>(shape.n_vertices());
@@ -510,39 +514,35 @@ void Box2dEngine::step(int n_cycles)
     if (s.boundary == BoundaryType::servo_walls)
       s.drive_walls();
     if (s.boundary == BoundaryType::rubber_ring)
-      s.prescribe_ring(false);
+      s.drive_ring();
     s.records.clear();
     for (Vec2& f : s.contact_force)
       f.setZero();
     s.world.Step(dt, s.def.dem.box2d_velocity_iterations, s.def.dem.box2d_position_iterations);
-    if (s.boundary == BoundaryType::rubber_ring)
-      s.prescribe_ring(true);
     s.stress_accumulator += s.stress_sum();
     ++s.stress_steps;
     ++s.cycles;
   }
 }
 
-void Box2dEngine::Impl::prescribe_ring(bool after_step)
+void Box2dEngine::Impl::drive_ring()
 {
+  // Each boundary particle follows its prescribed normal motion on a spring of k_n and a
+  // critical damper (see the header); along the ring it is free.
+  const double k = def.dem.normal_stiffness;
   for (std::uint32_t i = 0; i < alive.size(); ++i)
   {
     if (!alive[i] || !on_ring[i] || fixed[i])
       continue;
-    b2Body* b = body[i];
     const Vec2& n = ring_normal[i];
-    if (!after_step)
-      ring_target[i] = (gradient * (position(i) - ring_centre)).dot(n);
-    const Vec2 v = velocity(i);
-    const double dv = ring_target[i] - v.dot(n); // m/s, what the contacts changed
-    const Vec2 vb = (v + dv * n) * units.velocity();
-    b->SetLinearVelocity(b2Vec2(static_cast<float>(vb.x()), static_cast<float>(vb.y())));
-    if (after_step && dv != 0.0)
-    {
-      // The position moved with the changed normal velocity during the step: put it back.
-      const Vec2 x = (position(i) + dv * dt * n) * units.length;
-      b->SetTransform(b2Vec2(static_cast<float>(x.x()), static_cast<float>(x.y())), b->GetAngle());
-    }
+    const double v_target = (gradient * (position(i) - ring_centre)).dot(n);
+    const double dv = v_target - velocity(i).dot(n);
+    ring_lag[i] += dv * dt;
+    const double f = k * ring_lag[i] + 2.0 * std::sqrt(k * mass_si[i]) * dv;
+    ring_force[i] = f;
+    const Vec2 fb = f * n * units.force();
+    body[i]->ApplyForceToCenter(b2Vec2(static_cast<float>(fb.x()), static_cast<float>(fb.y())),
+                                true);
   }
 }
 
@@ -615,14 +615,31 @@ Mat2 Box2dEngine::Impl::stress_sum() const
   Mat2 sum = Mat2::Zero();
   if (boundary == BoundaryType::rubber_ring)
   {
-    // The ring's reaction, as in the polygon engine: R_p = -(f_p . n_p) n_p on each boundary
-    // particle, with f_p the contact forces of the step (gravity is not a contact force).
+    // The stress the ring applies, as in the polygon engine: its reaction R_p on each
+    // boundary particle, here the spring force along the normal (in equilibrium it balances
+    // the normal part of the contact forces, -(f_p . n_p) n_p, the polygon engine's R_p).
     for (std::uint32_t i = 0; i < alive.size(); ++i)
       if (alive[i] && !fixed[i] && on_ring[i])
-      {
-        const Vec2& n = ring_normal[i];
-        sum += (position(i) - ring_centre) * (-contact_force[i].dot(n) * n).transpose();
-      }
+        sum += (position(i) - ring_centre) * (ring_force[i] * ring_normal[i]).transpose();
+    return sum;
+  }
+  if (boundary == BoundaryType::servo_walls)
+  {
+    // The stress the walls apply: the average-stress theorem, sum over the wall contacts of
+    // (x_c - c) (x) f on the grain. Not the sum over all contacts: rigid contacts can hold
+    // self-equilibrated impulses that warm starting keeps from step to step (a locked-in
+    // prestress of the indeterminate rigid network, measured at 1.1 MPa in a sample whose
+    // walls asked for 1 MPa and were moving away); they cancel on the boundary.
+    const Vec2 c(0.5 * (position(walls[0]).x() + position(walls[1]).x()),
+                 0.5 * (position(walls[2]).y() + position(walls[3]).y()));
+    for (const ContactRecord& r : records)
+    {
+      const bool wall_a = smooth[r.a] != 0, wall_b = smooth[r.b] != 0;
+      if (wall_a && !wall_b)
+        sum += (r.point - c) * r.force.transpose(); // r.force acts on b, the grain
+      else if (wall_b && !wall_a)
+        sum -= (r.point - c) * r.force.transpose();
+    }
     return sum;
   }
   for (const ContactRecord& r : records)
@@ -686,7 +703,7 @@ DemDiagnostics Box2dEngine::diagnostics() const
       if (s.def.effects.gravity)
         f += m * s.def.effects.gravity->acceleration;
       if (s.on_ring[i])
-        f -= f.dot(s.ring_normal[i]) * s.ring_normal[i];
+        f += s.ring_force[i] * s.ring_normal[i];
       resultant += f.norm();
     }
   if (n_free > 0)
@@ -710,6 +727,14 @@ std::vector<std::string> Box2dEngine::substitutions() const
   if (s.def.effects.local_damping)
     out.push_back("effects.local_damping: Box2D has no Cundall local damping; not applied, "
                   "its substitute is restitution 0 (perfectly inelastic contacts)");
+  if (s.boundary == BoundaryType::rubber_ring)
+    out.push_back("boundary rubber_ring: boundary particles follow their prescribed normal "
+                  "motion on a spring of dem.normal_stiffness_n_m with a critical damper, not "
+                  "rigidly (a rigid prescription of rigid grains makes the stress chatter)");
+  if (s.boundary == BoundaryType::servo_walls)
+    out.push_back("boundary servo_walls: each wall follows its prescribed motion on a spring of "
+                  "dem.normal_stiffness_n_m per grain along its face with a critical damper, "
+                  "not rigidly (kinematic walls on rigid grains make the stress chatter)");
   if (s.def.effects.viscous_damping)
     out.push_back("effects.viscous_damping: Box2D has no contact dashpot; not applied, its "
                   "substitute is restitution 0 (perfectly inelastic contacts)");
@@ -853,6 +878,10 @@ void Box2dEngine::Impl::update_ring()
   convex_hull(hull_points, hull, hull_order);
   for (std::size_t h : hull)
     on_ring[hull_owner[h]] = 1;
+  // A particle that leaves the ring forgets its spring; one that stays keeps its lag.
+  for (std::uint32_t i = 0; i < alive.size(); ++i)
+    if (!on_ring[i])
+      ring_lag[i] = ring_force[i] = 0.0;
 
   // The boundary: the convex polygon through the boundary particles' centres.
   hull_points.clear();

@@ -44,10 +44,12 @@
 ///
 /// Boundaries, as the polygon engine (the same interface and the same measurements):
 /// - rubber ring: boundary particles are the owners of the convex envelope's vertices,
-///   re-found every 10 steps; before each step the normal velocity of each is set from the
-///   velocity gradient and after the step its normal velocity and position are corrected for
-///   what the contacts changed, so that its normal motion is prescribed and its tangential
-///   motion free. The stress is the ring's reaction, as in the polygon engine;
+///   re-found every 10 steps, and the boundary is the polygon through their centres, as in
+///   the polygon engine. Substitute for the prescribed normal velocity: a rigid prescription
+///   of rigid grains is ill-posed (see servo walls), so each boundary particle follows its
+///   prescribed normal motion on a spring of k_n and a critical damper, and is free along
+///   the ring. The stress is the ring's reaction (the spring forces), as in the polygon
+///   engine;
 /// - servo walls: four frictionless rectangles that move along their normals. Substitute:
 ///   rigid contacts make velocity-controlled (kinematic) walls ill-posed, the stress of a
 ///   jammed packing then jumps between 0.1 and 4 MPa from one check to the next (measured on
@@ -55,8 +57,11 @@
 ///   along its face, pulled towards its target position (which moves with the velocity
 ///   gradient) by a spring of k_n per grain along the face and a critical damper. The
 ///   boundary reported is where the walls are, not their targets.
-/// Without a ring the assembly stress is Love-Weber, sum f (x) (x_c - x_p) / A, from the
-/// contact loads; both are averaged over the steps of the last step() call.
+/// With servo walls the assembly stress is the one the walls apply, the boundary form of
+/// Love-Weber, sum over the wall contacts of (x_c - c) (x) f / A (the average-stress theorem;
+/// the sum over all contacts also counts self-equilibrated impulses that rigid contacts can
+/// lock in). Without a boundary it is Love-Weber over all contacts, sum (x_c - x_p) (x) f / A.
+/// All are averaged over the steps of the last step() call.
 
 #include "rubble/dem_engine.h"
 #include "rubble/scene_def.h"
