@@ -22,6 +22,7 @@ rubble_test(test_interfaces SOURCES interfaces/test_interfaces.cc
             LIBS rubble_test_doubles rubble_coupling)
 add_subdirectory(coupling)
 add_subdirectory(dem)
+add_subdirectory(box2d)
 add_subdirectory(scene)
 add_subdirectory(cli)
 

@@ -137,6 +137,7 @@ RunReport Simulation::run(const ProgressFn& progress)
       report.breakage = coupler->totals();
       report.n_cracked = coupler->n_cracked();
     }
+    report.dem_substitutions = dem->substitutions(); // after the boundary is built
     report.dem_cycles = dem->diagnostics().cycles;
     report.time_step = dem->time_step();
   }

@@ -105,6 +105,13 @@ struct DemDef
   double normal_stiffness = 2.0e7;     ///< N/m
   double tangential_stiffness = 2.0e7; ///< N/m
   double time_step_safety = 0.2;       ///< 1, time step = safety * sqrt(m_min / k)
+  /// Box2D engine only: velocity and position iterations of its contact solver per step
+  /// (Box2D's recommended values).
+  int box2d_velocity_iterations = 8;
+  int box2d_position_iterations = 3;
+  /// Box2D engine only: Box2D length units per metre (Box2dUnits). Box2D keeps a skin of
+  /// 2 x 0.01 units between resting polygons, 0.4 mm at 50 units/m (1 % of a 40 mm grain).
+  double box2d_length_scale = 50.0;
 };
 
 enum class ElementType

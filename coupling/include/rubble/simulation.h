@@ -60,6 +60,8 @@ struct RunReport
   /// Breakage ([effects.breakage] only): rounds, events, and the cracked particles at the end.
   BreakageTotals breakage;
   int n_cracked = 0;
+  /// What the DEM engine did instead of something declared (DemEngine::substitutions()).
+  std::vector<std::string> dem_substitutions;
 };
 
 class Simulation
