@@ -3,10 +3,14 @@
 #   fem_line/  the FEM breakage-path predictor the paper compares against
 add_library(rubble_fem
   src/register.cc
+  src/hoek_brown.cc
+  src/structured_mesh.cc
+  src/xfem_model.cc
+  src/xfem_solver.cc
 )
 target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # deal_ii_setup_target uses the plain target_link_libraries signature, so we do too.
 target_link_libraries(rubble_fem rubble_core)
-target_compile_options(rubble_fem PRIVATE -Wall -Wextra)
+target_compile_options(rubble_fem PRIVATE -Wall -Wextra -Wno-missing-braces)
 deal_ii_setup_target(rubble_fem)
 add_library(rubble::fem ALIAS rubble_fem)

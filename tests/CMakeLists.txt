@@ -23,6 +23,7 @@ rubble_test(test_interfaces SOURCES interfaces/test_interfaces.cc
 add_subdirectory(dem)
 add_subdirectory(scene)
 add_subdirectory(cli)
+add_subdirectory(fem)
 
 if(RUBBLE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,14 +1,17 @@
 #include "rubble/fem/register.h"
 
+#include "rubble/fem/xfem_solver.h"
+
 #include <deal.II/base/config.h>
 
 namespace rubble::fem
 {
 
-void register_solvers(BackendRegistry& /*registry*/)
+void register_solvers(BackendRegistry& registry)
 {
-  // The XFEM solver and the FEM breakage-path predictor register here once they exist.
-  // Until then a scene that declares [effects.breakage] is refused with the list of solvers.
+  registry.add_crack_solver("xfem", [](const SceneDef& scene)
+                            { return std::make_unique<XfemSolver>(scene.crack); });
+  // "fem_line" (the Bagherzadeh-Khalkhali predictor) registers here once it exists.
 }
 
 std::string deal_ii_version()

@@ -1,0 +1,225 @@
+#pragma once
+/// @file
+/// The XFEM crack solver of the paper (§3.2–§3.3.1) on deal.II, usable without the DEM.
+///
+/// Two layers:
+/// - `XfemModel`: one particle (or rock specimen): its mesh, a crack polyline, supports,
+///   point loads, a linear solve, and everything a post-processor needs (per-element stress
+///   and safety factor, enriched nodes, stress and displacement at probe points, reactions).
+/// - `XfemSolver`: the `rubble::CrackSolver` "xfem": initiation and element-by-element
+///   propagation with Hoek–Brown, the split of a broken particle, and a per-particle cache.
+///
+/// Discretisation (what `XfemModel` does):
+/// - mesh: structured quadrilaterals of the convex polygon (structured_mesh.h), FE_Q(1);
+/// - plane stress (default) or plane strain, linear elastic, thickness t: point forces are in
+///   N over the whole thickness, stresses in Pa, **tension positive** (Hoek–Brown converts);
+/// - Heaviside enrichment, Eq. (1)–(12): u = sum N_I u_I + sum_J N_J (H(x) - H(x_J)) q_J
+///   with H = +1 on the left of the crack (walking along the polyline), -1 on its right.
+///   deal.II: hp::FECollection {FESystem(FE_Q,2, FE_Nothing(dominating),2),
+///   FESystem(FE_Q,2, FE_Q,2)}: the second on every cell that holds an enriched node;
+///   enriched DoFs of nodes that are not enriched are constrained to zero (AffineConstraints).
+///   No hanging-node constraints are needed between the two: the shifted enrichment of a node
+///   vanishes on every face shared with a cell the crack does not touch.
+/// - enriched nodes: nodes of cut cells and nodes on the crack, except the nodes of the edge
+///   holding a crack tip (or the node, if the tip is on one), so the crack closes at its tip,
+///   and except nodes whose enrichment would live on less than
+///   `XfemOptions::min_enrichment_area_fraction` of their support (counted as removed);
+/// - cut cells are integrated on sub-triangles on either side of the crack, cut in real space
+///   (the crack is straight inside a cell), with 4 x 4 collapsed Gauss points each, mapped to
+///   the reference cell (FEValues with a per-cell quadrature); other cells by 2 x 2 Gauss;
+/// - point loads: at the nearest boundary point, consistently (f_i = N_i(p) F);
+/// - supports (CrackDef::support):
+///   * inertia_relief: the loads' resultant force and moment are balanced by a rigid-body
+///     inertia body force (uniform density), and three constraints remove the rigid modes:
+///     both components at the node nearest the centroid and the component perpendicular to the
+///     line to the node farthest from it. Independent of the contacts; reactions ~ 0.
+///   * statically_determinate (the paper's): a pin at the node nearest one contact point and
+///     a roller (perpendicular to the line joining them) at the node nearest another; the two
+///     are the pair of load points farthest apart (the stiffest choice; ties: first). All loads
+///     are applied, so balanced loads give reactions ~ 0 and the paper's solution.
+///   * prescribed (tests, specimens): displacements at the nodes nearest given points.
+///
+/// Failure and growth (what `XfemSolver` does), §3.3 and §3.3.1:
+/// - per element: area-averaged stress, principal stresses, safety factors Eq. (14)–(15);
+/// - initiation: the element with the lowest SF < 1 gets a straight crack through its centroid
+///   along the mode's direction (hoek_brown.h), from edge to edge;
+/// - propagation: at each open tip the area-averaged stress of the uncut cells around the tip
+///   (`XfemModel::average_stress_at_tip`) decides (SF < 1) and gives the direction;
+///   the tip with the lowest SF grows by exactly one element (to the exit edge of the next
+///   cell), then the model is solved again. A kink is limited to `max_kink_angle`. A tip stops
+///   if the next cell is already cut. At most `max_growth_steps` growth steps per analysis;
+/// - broken: both ends of the crack on the particle boundary; the particle is split along the
+///   straight line from one end to the other (geometry/split.h).
+
+#include "rubble/crack_solver.h"
+#include "rubble/fem/hoek_brown.h"
+#include "rubble/scene_def.h"
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace rubble::fem
+{
+
+/// Numerical options of the XFEM solver, with their defaults.
+struct XfemOptions
+{
+  /// 1: a node whose enrichment would be non-zero on less than this fraction of the area of
+  /// its support is not enriched (ill-conditioning, Dolbow's rule). Reason for 1e-4: the
+  /// enriched stiffness scales with that area; 1e-4 keeps the condition number growth below
+  /// 1e4 while dropping enrichments that change the crack opening by < 1e-4 of an element.
+  double min_enrichment_area_fraction = 1e-4;
+  /// rad: largest turn of the crack in one growth step (75 deg); a larger turn asked by the
+  /// criterion is limited to it, so that the crack keeps moving into new cells.
+  double max_kink_angle = 75.0 * M_PI / 180.0;
+  /// growth steps per analysis at most; 0 means the number of cells (each step cuts a cell).
+  int max_growth_steps = 0;
+};
+
+/// A prescribed displacement component at the mesh node nearest to `point`.
+struct PrescribedDisplacement
+{
+  Vec2 point{0.0, 0.0}; ///< m, body frame
+  int component = 0;    ///< 0: x, 1: y
+  double value = 0.0;   ///< m
+};
+
+/// Per-element results of the last solve.
+struct ElementResult
+{
+  Vec2 centroid{0.0, 0.0};
+  double area = 0.0;                                ///< m^2
+  Eigen::Vector3d stress = Eigen::Vector3d::Zero(); ///< Pa, (sxx, syy, sxy), tension positive,
+                                                    ///< averaged over the element
+  PrincipalStress principal;                        ///< compression positive
+  SafetyFactor safety;                              ///< Eq. (14)–(15)
+  bool cut = false;                                 ///< the crack crosses its interior
+};
+
+/// Reactions of the supports in the last solve.
+struct Reactions
+{
+  Vec2 force{0.0, 0.0}; ///< N, sum over the constrained components
+  double moment = 0.0;  ///< N m about the centroid
+  /// N, per constrained node: (node index, reaction force).
+  std::vector<std::pair<unsigned, Vec2>> nodal;
+};
+
+/// One particle's XFEM model. Not thread-safe; one per thread or per particle.
+class XfemModel
+{
+public:
+  /// Meshes `shape` (body frame, any position) and assembles the uncracked system.
+  /// Throws rubble::Error for options that are not available (element p1/q2, unstructured
+  /// mesh) or invalid material data.
+  XfemModel(const ConvexPolygon& shape, const MaterialDef& material, double thickness,
+            const CrackDef& def, const XfemOptions& options = {});
+  ~XfemModel();
+  XfemModel(const XfemModel&) = delete;
+  XfemModel& operator=(const XfemModel&) = delete;
+
+  // --- mesh -------------------------------------------------------------------------------
+  const ConvexPolygon& shape() const;
+  std::size_t n_cells() const;
+  std::size_t n_dofs() const; ///< of the current (possibly enriched) system
+  const std::vector<Vec2>& nodes() const;
+  const std::vector<std::array<unsigned, 4>>& cells() const; ///< lexicographic node order
+  double element_size() const;                               ///< m, sqrt(area / n_cells)
+
+  // --- crack ------------------------------------------------------------------------------
+  /// Sets the crack (body frame polyline, >= 2 points, or empty for none) and rebuilds the
+  /// enrichment. An end strictly inside a cell is extended along its last segment to the
+  /// cell's edge (the tip is always on an edge). Cheap if the path did not change.
+  void set_crack(const std::vector<Vec2>& path);
+  const std::vector<Vec2>& crack_path() const;
+  std::vector<unsigned> enriched_nodes() const;
+  std::vector<unsigned> cut_cells() const;
+  int n_enrichments_removed() const; ///< enriched DoFs dropped for tiny support (2 per node)
+  /// True if `p` lies on the particle boundary (to kOnBoundaryTolerance x element size).
+  bool on_boundary(const Vec2& p) const;
+
+  // --- supports and solve -----------------------------------------------------------------
+  void use_support(SupportScheme scheme);
+  void use_prescribed(std::vector<PrescribedDisplacement> constraints);
+  /// Solves for `loads` (N, at or near the boundary). Reuses the factorization when the
+  /// crack and the supports did not change.
+  void solve(const std::vector<PointLoad>& loads);
+  int n_factorizations() const; ///< how many times the matrix was factorized so far
+
+  // --- results of the last solve ----------------------------------------------------------
+  const std::vector<ElementResult>& elements() const;
+  const HoekBrown& hoek_brown() const;
+  /// Pa, tension positive, at `p` (on the side `side` = +1 / -1 of the crack if p is on it).
+  Eigen::Vector3d stress_at(const Vec2& p, int side = 1) const;
+  /// m, at `p` on side `side` of the crack.
+  Vec2 displacement_at(const Vec2& p, int side = 1) const;
+  /// m, displacement jump u(left) - u(right) across the crack at `p`.
+  Vec2 crack_opening_at(const Vec2& p) const;
+  const Reactions& reactions() const;
+  /// Area-averaged stress (Pa, tension positive) of the uncut cells whose centroid is within
+  /// `radius` of `p`; the nearest cell's if none.
+  Eigen::Vector3d average_stress_near(const Vec2& p, double radius) const;
+
+  /// The stress deciding a tip's growth (Pa, tension positive): area-averaged over the uncut
+  /// cells that share a node with the edge holding `tip` (the ring of cells around the tip;
+  /// the cell ahead is one of them). average_stress_near(tip, 1.5 h) if there are none.
+  Eigen::Vector3d average_stress_at_tip(const Vec2& tip) const;
+
+  /// The cell containing `p` (to a tolerance), or -1.
+  int find_cell(const Vec2& p) const;
+  /// The cell entered when leaving `p` in direction `d`, or -1 if that is outside.
+  int cell_ahead(const Vec2& p, const Vec2& d) const;
+  /// Where the ray from `p` along `d` leaves cell `cell` (p inside or on it).
+  Vec2 exit_point(int cell, const Vec2& p, const Vec2& d) const;
+
+  struct Impl;
+
+private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// What one XfemSolver analysis did, beyond the CrackResult (for specimens and plots).
+struct XfemAnalysisDetail
+{
+  CrackResult result;
+  std::vector<ElementResult> elements; ///< of the last solve
+  std::vector<unsigned> enriched_nodes;
+  Reactions reactions;
+  int n_growth_steps = 0;
+};
+
+/// The crack solver "xfem". Thread-safe for distinct `input.id.index` (the cache is a
+/// lock-free table of per-particle slots).
+class XfemSolver final : public CrackSolver
+{
+public:
+  explicit XfemSolver(const CrackDef& def, const XfemOptions& options = {});
+  ~XfemSolver() override;
+
+  std::string_view name() const override { return "xfem"; }
+  CrackResult analyse(const CrackAnalysisInput& input) override;
+  void forget(ParticleId id) override;
+
+  /// analyse() plus the details of the last solve.
+  XfemAnalysisDetail analyse_detailed(const CrackAnalysisInput& input);
+
+  /// The cached model of `id` (null if none), e.g. for probe points after an analysis.
+  const XfemModel* model(ParticleId id) const;
+
+  struct Cache;
+
+private:
+  CrackDef def_;
+  XfemOptions options_;
+  std::unique_ptr<Cache> cache_;
+};
+
+/// Relative tolerance (x element size) for a point on the boundary or on the crack.
+/// Reason: crack points are computed by ray-edge intersections, exact to ~1e-15 relative;
+/// 1e-9 absorbs that with margin and is far below any physical crack feature.
+inline constexpr double kOnBoundaryTolerance = 1e-9;
+
+} // namespace rubble::fem

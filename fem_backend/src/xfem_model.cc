@@ -1,0 +1,1254 @@
+// XfemModel: one particle's Heaviside-enriched FE model on deal.II (see xfem_solver.h).
+//
+// The stages, in the order a solve needs them:
+//   build_mesh        structured quads -> dealii::Triangulation, per-cell geometry
+//   set_crack         trace the crack polyline onto the cells: cut cells (sub-cell
+//                     quadrature), touched cells, node sides H(x_J), enriched nodes
+//   setup_system      active FE index per cell, DoFs, constraints, sparsity, assembly,
+//                     UMFPACK factorization, stress-recovery matrices
+//   solve             loads -> right-hand side, back substitution, element stresses
+#include "rubble/error.h"
+#include "rubble/fem/structured_mesh.h"
+#include "rubble/fem/xfem_solver.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <deal.II/base/quadrature.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_nothing.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/grid/tria.h>
+#include <deal.II/hp/fe_collection.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/full_matrix.h>
+#include <deal.II/lac/sparse_direct.h>
+#include <deal.II/lac/sparse_matrix.h>
+#include <deal.II/lac/sparsity_pattern.h>
+#include <deal.II/lac/vector.h>
+#include <limits>
+
+namespace rubble::fem
+{
+namespace
+{
+namespace d2 = dealii;
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+/// A cut whose smaller side has less than this fraction of the reference cell is no cut:
+/// the crack runs along an edge or through a node of that cell. Reason: such a sliver carries
+/// no stiffness worth integrating; the enrichment test then decides from the cell sides.
+constexpr double kCutAreaTolerance = 1e-9;
+
+/// A crack piece shorter than this (x element size) inside a cell does not cut it. Reason:
+/// pieces that only graze a cell's corner or edge are ~1e-9 long (the on-boundary band);
+/// 1e-6 is far above that and far below any real crossing.
+constexpr double kMinChord = 1e-6;
+
+/// Newton iterations at most for the inverse of the bilinear map. Reason: it converges
+/// quadratically from the cell centre for convex cells; 20 is far beyond what is needed.
+constexpr int kMaxInverseMapIterations = 20;
+
+/// Newton stops below this change of reference coordinates. Reason: 1e-14 is a few ulps of 1.
+constexpr double kInverseMapTolerance = 1e-14;
+
+/// Step (x element size) from a tip into the next cell when finding that cell. Reason: far
+/// above the rounding of tip positions (1e-15), far below an element (1).
+constexpr double kProbeStep = 1e-6;
+
+/// Gauss points per direction on each collapsed sub-triangle of a cut cell. Reason: on a
+/// non-affine cell the integrand is rational in real space; 4 x 4 makes the patch test with
+/// a crack exact to 2e-11 relative on a distorted mesh (3 x 3: 2e-8).
+constexpr unsigned kSubTriangleGauss = 4;
+
+struct QPoint
+{
+  std::array<double, 4> N{};  // scalar Q1 shape values
+  std::array<Vec2, 4> grad{}; // real-space gradients
+  double jxw = 0.0;           // m^2
+  Vec2 x{0.0, 0.0};           // m
+  int H = 1;                  // Heaviside value here
+};
+
+struct CellCrack
+{
+  enum State
+  {
+    untouched,
+    touched, // crack on its boundary (edge or node), not through its interior
+    cut
+  } state = untouched;
+  int side = 1;             // H of the whole cell when not cut
+  Vec2 a{0, 0}, b{0, 0};    // chord, in path order
+  std::vector<QPoint> quad; // sub-cell quadrature when cut
+  double area_plus = 0.0, area_minus = 0.0;
+};
+
+Vec2 to_vec(const d2::Point<2>& p)
+{
+  return Vec2(p[0], p[1]);
+}
+
+double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b)
+{
+  const Vec2 d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+/// The part of the convex polygon `poly` with sign * dist >= 0, dist(x) = n.(x - p0).
+std::vector<Vec2> clip_half_plane(const std::vector<Vec2>& poly, const Vec2& p0, const Vec2& n,
+                                  double sign)
+{
+  std::vector<Vec2> out;
+  const std::size_t m = poly.size();
+  for (std::size_t i = 0; i < m; ++i)
+  {
+    const Vec2& p = poly[i];
+    const Vec2& q = poly[(i + 1) % m];
+    const double dp = sign * n.dot(p - p0), dq = sign * n.dot(q - p0);
+    if (dp >= 0.0)
+      out.push_back(p);
+    if ((dp > 0.0 && dq < 0.0) || (dp < 0.0 && dq > 0.0))
+      out.push_back(p + dp / (dp - dq) * (q - p));
+  }
+  return out;
+}
+
+double polygon_area(const std::vector<Vec2>& p)
+{
+  double a = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    a += cross(p[i], p[(i + 1) % p.size()]);
+  return 0.5 * a;
+}
+
+} // namespace
+
+struct XfemModel::Impl
+{
+  // --- definition ---
+  ConvexPolygon shape;
+  CrackDef def;
+  XfemOptions options;
+  double thickness;
+  Mat3 D; // Pa, Voigt (xx, yy, xy engineering)
+  HoekBrown hb;
+
+  // --- deal.II objects ---
+  d2::Triangulation<2> tria;
+  d2::MappingQ<2> mapping{1};
+  d2::FE_Q<2> fe_scalar{1};
+  d2::hp::FECollection<2> fe_collection;
+  d2::DoFHandler<2> dof_handler;
+  std::array<std::vector<int>, 2> local_comp, local_k; // per fe index: component, Q1 index
+  d2::AffineConstraints<double> constraints;
+  d2::SparsityPattern sparsity;
+  d2::SparseMatrix<double> K_full, K_cond;
+  d2::SparseDirectUMFPACK umfpack;
+  d2::Vector<double> f_inhom, rhs_full, rhs, u;
+  std::array<d2::Vector<double>, 3> f_body; // unit Fx, Fy, Mz inertia-relief loads
+  struct CondenseEntry
+  {
+    unsigned row;
+    std::vector<std::pair<unsigned, double>> entries;
+  };
+  std::vector<CondenseEntry> condense_lines;
+
+  // --- mesh ---
+  std::vector<Vec2> nodes;
+  std::vector<std::array<unsigned, 4>> cells;
+  std::vector<d2::DoFHandler<2>::active_cell_iterator> cell_it;
+  std::vector<Vec2> cell_centroid;
+  std::vector<double> cell_area;
+  std::vector<std::array<QPoint, 4>> cell_quad; // 2 x 2 Gauss
+  std::vector<std::vector<unsigned>> node_cells;
+  struct BoundaryFace
+  {
+    unsigned cell;
+    Vec2 p0, p1; // real
+    Vec2 u0, u1; // reference
+  };
+  std::vector<BoundaryFace> boundary_faces;
+  Vec2 centroid{0, 0};
+  double area = 0.0, polar = 0.0, h = 0.0;
+
+  // --- crack state ---
+  std::vector<Vec2> path;
+  std::vector<CellCrack> crack_cells;
+  std::vector<int> node_H;
+  std::vector<char> node_enriched;
+  int removed = 0;
+
+  // --- supports ---
+  enum class Support
+  {
+    inertia_relief,
+    statically_determinate,
+    prescribed
+  } support = Support::inertia_relief;
+  std::vector<PrescribedDisplacement> prescribed;
+  std::array<unsigned, 2> support_nodes{UINT32_MAX, UINT32_MAX}; // pin, roller
+  Vec2 roller_normal{0, 1};
+
+  // --- system ---
+  bool dirty = true;
+  int n_factorizations = 0;
+  std::vector<unsigned> cell_dof_offset;
+  std::vector<d2::types::global_dof_index> cell_dofs;
+  std::vector<std::array<unsigned, 4>> node_dof; // per node, 4 components, UINT32_MAX if none
+  std::vector<std::vector<double>> cell_S;       // 3 x n_local, row-major
+  std::vector<ElementResult> results;
+  Reactions reactions;
+
+  Impl(const ConvexPolygon& s, const MaterialDef& m, double t, const CrackDef& d,
+       const XfemOptions& o)
+      : shape(s), def(d), options(o), thickness(t)
+  {
+    require(d.element == ElementType::q1,
+            "crack.element = p1/q2 is not yet implemented in the xfem solver",
+            "use crack.element = \"q1\" (FE_Q(1) on quadrilaterals, the default)", "XfemModel");
+    require(d.mesh == MeshKind::structured,
+            "crack.mesh = \"unstructured\" is not yet implemented in the xfem solver",
+            "use crack.mesh = \"structured\" (the default)", "XfemModel");
+    require(m.youngs_modulus > 0.0 && std::isfinite(m.youngs_modulus),
+            "material '" + m.name + "' needs a positive Young's modulus", "set youngs_modulus");
+    require(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5,
+            "material '" + m.name + "' needs 0 <= Poisson's ratio < 0.5", "set poisson_ratio");
+    require(m.ucs > 0.0 && m.hoek_brown_mi > 0.0,
+            "material '" + m.name + "' needs positive ucs and hoek_brown_mi",
+            "set ucs and hoek_brown_mi");
+    require(t > 0.0 && std::isfinite(t), "crack analysis needs a positive thickness",
+            "set dem.thickness_m");
+    hb.sigma_ci = m.ucs;
+    hb.m_i = m.hoek_brown_mi;
+    const double E = m.youngs_modulus, nu = m.poisson_ratio;
+    D.setZero();
+    if (d.plane == PlaneModel::stress)
+    {
+      const double c = E / (1.0 - nu * nu);
+      D << c, c * nu, 0, c * nu, c, 0, 0, 0, c * 0.5 * (1.0 - nu);
+    }
+    else
+    {
+      const double c = E / ((1.0 + nu) * (1.0 - 2.0 * nu));
+      D << c * (1 - nu), c * nu, 0, c * nu, c * (1 - nu), 0, 0, 0, c * 0.5 * (1.0 - 2.0 * nu);
+    }
+    support = d.support == SupportScheme::inertia_relief ? Support::inertia_relief
+                                                         : Support::statically_determinate;
+
+    fe_collection.push_back(d2::FESystem<2>(fe_scalar, 2, d2::FE_Nothing<2>(1, true), 2));
+    fe_collection.push_back(d2::FESystem<2>(fe_scalar, 2, fe_scalar, 2));
+    for (unsigned f = 0; f < 2; ++f)
+      for (unsigned i = 0; i < fe_collection[f].n_dofs_per_cell(); ++i)
+      {
+        const auto ci = fe_collection[f].system_to_component_index(i);
+        local_comp[f].push_back(static_cast<int>(ci.first));
+        local_k[f].push_back(static_cast<int>(ci.second));
+      }
+    build_mesh();
+    set_crack({});
+  }
+
+  // ---------------------------------------------------------------------------------------
+  // Mesh
+  // ---------------------------------------------------------------------------------------
+  void build_mesh()
+  {
+    const QuadMesh mesh = make_structured_quad_mesh(shape, def.target_elements);
+    std::vector<d2::Point<2>> vertices;
+    for (const Vec2& x : mesh.nodes)
+      vertices.emplace_back(x.x(), x.y());
+    std::vector<d2::CellData<2>> cell_data;
+    for (const auto& c : mesh.cells)
+    {
+      d2::CellData<2> cd;
+      for (unsigned v = 0; v < 4; ++v)
+        cd.vertices[v] = c[v];
+      cell_data.push_back(cd);
+    }
+    tria.create_triangulation(vertices, cell_data, d2::SubCellData());
+    dof_handler.reinit(tria);
+    const auto& tv = tria.get_vertices();
+    nodes.clear();
+    for (const auto& p : tv)
+      nodes.push_back(to_vec(p));
+    node_cells.assign(nodes.size(), {});
+
+    const d2::QGauss<2> gauss(2);
+    d2::FEValues<2> fv(mapping, fe_scalar, gauss,
+                       d2::update_values | d2::update_gradients | d2::update_JxW_values |
+                           d2::update_quadrature_points);
+    for (const auto& cell : dof_handler.active_cell_iterators())
+    {
+      const unsigned c = static_cast<unsigned>(cell_it.size());
+      cell_it.push_back(cell);
+      std::array<unsigned, 4> v{};
+      for (unsigned k = 0; k < 4; ++k)
+      {
+        v[k] = cell->vertex_index(k);
+        node_cells[v[k]].push_back(c);
+      }
+      cells.push_back(v);
+      fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell));
+      std::array<QPoint, 4> q;
+      double a = 0.0;
+      Vec2 xc(0, 0);
+      for (unsigned p = 0; p < 4; ++p)
+      {
+        for (unsigned k = 0; k < 4; ++k)
+        {
+          q[p].N[k] = fv.shape_value(k, p);
+          q[p].grad[k] = to_vec(d2::Point<2>(fv.shape_grad(k, p)));
+        }
+        q[p].jxw = fv.JxW(p);
+        q[p].x = to_vec(fv.quadrature_point(p));
+        a += q[p].jxw;
+        xc += q[p].jxw * q[p].x;
+      }
+      cell_quad.push_back(q);
+      cell_area.push_back(a);
+      cell_centroid.push_back(xc / a);
+      area += a;
+      centroid += xc;
+      for (unsigned f = 0; f < 4; ++f)
+        if (cell->face(f)->at_boundary())
+        {
+          const unsigned i0 = d2::GeometryInfo<2>::face_to_cell_vertices(f, 0);
+          const unsigned i1 = d2::GeometryInfo<2>::face_to_cell_vertices(f, 1);
+          const auto u0 = d2::GeometryInfo<2>::unit_cell_vertex(i0);
+          const auto u1 = d2::GeometryInfo<2>::unit_cell_vertex(i1);
+          boundary_faces.push_back({c, nodes[v[i0]], nodes[v[i1]], to_vec(u0), to_vec(u1)});
+        }
+    }
+    centroid /= area;
+    for (const auto& q : cell_quad)
+      for (const QPoint& p : q)
+        polar += p.jxw * (p.x - centroid).squaredNorm();
+    h = std::sqrt(area / static_cast<double>(cells.size()));
+  }
+
+  /// Reference coordinates of `x` in cell c (bilinear map inverted by Newton).
+  Vec2 to_unit(unsigned c, const Vec2& x) const
+  {
+    const auto& v = cells[c];
+    const Vec2 &p0 = nodes[v[0]], &p1 = nodes[v[1]], &p2 = nodes[v[2]], &p3 = nodes[v[3]];
+    Vec2 u(0.5, 0.5);
+    for (int it = 0; it < kMaxInverseMapIterations; ++it)
+    {
+      const double s = u.x(), t = u.y();
+      const Vec2 f = (1 - s) * (1 - t) * p0 + s * (1 - t) * p1 + (1 - s) * t * p2 + s * t * p3 - x;
+      Mat2 J;
+      J.col(0) = (1 - t) * (p1 - p0) + t * (p3 - p2);
+      J.col(1) = (1 - s) * (p2 - p0) + s * (p3 - p1);
+      const Vec2 du = J.partialPivLu().solve(f);
+      u -= du;
+      if (du.norm() < kInverseMapTolerance)
+        break;
+    }
+    return u;
+  }
+
+  Vec2 from_unit(unsigned c, const Vec2& u) const
+  {
+    const auto& v = cells[c];
+    const double s = u.x(), t = u.y();
+    return (1 - s) * (1 - t) * nodes[v[0]] + s * (1 - t) * nodes[v[1]] + (1 - s) * t * nodes[v[2]] +
+           s * t * nodes[v[3]];
+  }
+
+  /// Cell corners counter-clockwise.
+  std::array<Vec2, 4> ccw(unsigned c) const
+  {
+    const auto& v = cells[c];
+    return {nodes[v[0]], nodes[v[1]], nodes[v[3]], nodes[v[2]]};
+  }
+
+  /// Smallest signed distance (inside positive) from x to the edges of cell c.
+  double inside_margin(unsigned c, const Vec2& x) const
+  {
+    const auto p = ccw(c);
+    double m = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 4; ++i)
+    {
+      const Vec2 e = p[(i + 1) % 4] - p[i];
+      m = std::min(m, cross(e, x - p[i]) / e.norm());
+    }
+    return m;
+  }
+
+  int find_cell(const Vec2& x) const
+  {
+    int best = -1;
+    double margin = -kOnBoundaryTolerance * h;
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const double m = inside_margin(c, x);
+      if (m > margin)
+      {
+        margin = m;
+        best = static_cast<int>(c);
+      }
+    }
+    return best;
+  }
+
+  /// Parameter range [t0, t1] of the segment a + t (b - a), t in [0, 1], inside cell c
+  /// (edges widened by the on-boundary tolerance). False if it misses.
+  bool clip_segment(unsigned c, const Vec2& a, const Vec2& b, double& t0, double& t1,
+                    double widen) const
+  {
+    const auto p = ccw(c);
+    const Vec2 d = b - a;
+    t0 = 0.0;
+    t1 = 1.0;
+    const double tol = widen * h;
+    for (int i = 0; i < 4; ++i)
+    {
+      const Vec2 e = p[(i + 1) % 4] - p[i];
+      const Vec2 n = Vec2(e.y(), -e.x()) / e.norm(); // outward
+      const double num = n.dot(a - p[i]) - tol;      // <= 0 inside
+      const double den = n.dot(d);
+      if (std::abs(den) < 1e-300)
+      {
+        if (num > 0.0)
+          return false;
+        continue;
+      }
+      const double t = -num / den;
+      if (den > 0.0)
+        t1 = std::min(t1, t);
+      else
+        t0 = std::max(t0, t);
+    }
+    return t1 > t0;
+  }
+
+  Vec2 exit_point(unsigned c, const Vec2& x, const Vec2& d) const
+  {
+    const auto p = ccw(c);
+    double t_exit = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < 4; ++i)
+    {
+      const Vec2 e = p[(i + 1) % 4] - p[i];
+      const Vec2 n = Vec2(e.y(), -e.x()) / e.norm();
+      const double den = n.dot(d);
+      if (den > 0.0)
+        t_exit = std::min(t_exit, std::max(0.0, -n.dot(x - p[i]) / den));
+    }
+    return std::isfinite(t_exit) ? Vec2(x + t_exit * d) : x;
+  }
+
+  bool on_boundary(const Vec2& x) const
+  {
+    const auto& v = shape.vertices();
+    for (std::size_t i = 0; i < v.size(); ++i)
+      if (distance_to_segment(x, v[i], v[(i + 1) % v.size()]) < kOnBoundaryTolerance * h)
+        return true;
+    return false;
+  }
+
+  // ---------------------------------------------------------------------------------------
+  // Crack
+  // ---------------------------------------------------------------------------------------
+  /// H(x): +1 on the left of the nearest crack segment (and on it), -1 on its right.
+  int side_of(const Vec2& x) const
+  {
+    if (path.size() < 2)
+      return 1;
+    double best = std::numeric_limits<double>::infinity();
+    int side = 1;
+    for (std::size_t s = 0; s + 1 < path.size(); ++s)
+    {
+      const double dist = distance_to_segment(x, path[s], path[s + 1]);
+      if (dist < best - 1e-15 * h)
+      {
+        best = dist;
+        const double c = cross(path[s + 1] - path[s], x - path[s]);
+        side = c >= 0.0 ? 1 : -1;
+      }
+    }
+    return side;
+  }
+
+  double distance_to_path(const Vec2& x) const
+  {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s + 1 < path.size(); ++s)
+      best = std::min(best, distance_to_segment(x, path[s], path[s + 1]));
+    return best;
+  }
+
+  bool on_some_edge(const Vec2& x) const
+  {
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const auto p = ccw(c);
+      for (int i = 0; i < 4; ++i)
+        if (distance_to_segment(x, p[i], p[(i + 1) % 4]) < kOnBoundaryTolerance * h)
+          return true;
+    }
+    return false;
+  }
+
+  /// Nodes that lose their enrichment because a tip is on their edge (or on them).
+  void tip_nodes(const Vec2& tip, std::vector<unsigned>& out) const
+  {
+    for (unsigned n = 0; n < nodes.size(); ++n)
+      if ((nodes[n] - tip).norm() < kOnBoundaryTolerance * h)
+      {
+        out.push_back(n);
+        return;
+      }
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const auto& v = cells[c];
+      const std::array<std::array<unsigned, 2>, 4> edges{
+          {{v[0], v[1]}, {v[1], v[3]}, {v[3], v[2]}, {v[2], v[0]}}};
+      for (const auto& e : edges)
+        if (distance_to_segment(tip, nodes[e[0]], nodes[e[1]]) < kOnBoundaryTolerance * h)
+        {
+          out.push_back(e[0]);
+          out.push_back(e[1]);
+        }
+    }
+  }
+
+  void set_crack(const std::vector<Vec2>& new_path)
+  {
+    if (!crack_cells.empty() && new_path == path)
+      return;
+    require(new_path.empty() || new_path.size() >= 2,
+            "a crack path needs at least two points (or none)", "", "XfemModel::set_crack");
+    for (const Vec2& p : new_path)
+      require(std::isfinite(p.x()) && std::isfinite(p.y()), "a crack point is not finite", "",
+              "XfemModel::set_crack");
+    path = new_path;
+    // An end inside a cell is extended to that cell's edge.
+    for (int end = 0; end < 2 && path.size() >= 2; ++end)
+    {
+      Vec2& tip = end == 0 ? path.front() : path.back();
+      const Vec2& prev = end == 0 ? path[1] : path[path.size() - 2];
+      if (on_boundary(tip) || on_some_edge(tip) || (tip - prev).norm() == 0.0)
+        continue;
+      const int c = find_cell(tip);
+      if (c >= 0)
+        tip = exit_point(static_cast<unsigned>(c), tip, (tip - prev).normalized());
+    }
+
+    crack_cells.assign(cells.size(), CellCrack{});
+    // Trace: a cell is touched if the polyline meets it (edges widened by the tolerance);
+    // its chord runs from the first to the last point of the polyline strictly inside it.
+    std::vector<char> has_chord(cells.size(), 0);
+    for (std::size_t s = 0; s + 1 < path.size(); ++s)
+      for (unsigned c = 0; c < cells.size(); ++c)
+      {
+        double t0, t1;
+        const Vec2 a = path[s], b = path[s + 1];
+        if (!clip_segment(c, a, b, t0, t1, kOnBoundaryTolerance))
+          continue;
+        CellCrack& cc = crack_cells[c];
+        cc.state = CellCrack::touched;
+        if (!clip_segment(c, a, b, t0, t1, 0.0) || (t1 - t0) * (b - a).norm() < kMinChord * h)
+          continue;
+        const Vec2 pa = a + t0 * (b - a), pb = a + t1 * (b - a);
+        if (!has_chord[c])
+          cc.a = pa;
+        cc.b = pb;
+        has_chord[c] = 1;
+      }
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      CellCrack& cc = crack_cells[c];
+      cc.side = side_of(cell_centroid[c]);
+      if (!has_chord[c] || (cc.b - cc.a).norm() < kMinChord * h)
+        continue;
+      // Split the cell (in real space) by the line through the chord.
+      const Vec2 dir = cc.b - cc.a;
+      const Vec2 n(-dir.y(), dir.x()); // left normal: the + side
+      const auto corners = ccw(c);
+      const std::vector<Vec2> quad(corners.begin(), corners.end());
+      const std::vector<Vec2> plus = clip_half_plane(quad, cc.a, n, 1.0);
+      const std::vector<Vec2> minus = clip_half_plane(quad, cc.a, n, -1.0);
+      const double ap = plus.size() >= 3 ? polygon_area(plus) : 0.0;
+      const double am = minus.size() >= 3 ? polygon_area(minus) : 0.0;
+      if (std::min(ap, am) < kCutAreaTolerance * cell_area[c])
+        continue; // along an edge or through a node: the cell is on one side
+      cc.state = CellCrack::cut;
+      build_sub_quadrature(c, plus, minus, cc);
+    }
+
+    // Node sides and enrichment.
+    node_H.assign(nodes.size(), 1);
+    for (unsigned n = 0; n < nodes.size(); ++n)
+      node_H[n] = side_of(nodes[n]);
+    for (unsigned c = 0; c < cells.size(); ++c)
+      if (crack_cells[c].state == CellCrack::cut)
+      {
+        const CellCrack& cc = crack_cells[c];
+        for (unsigned k = 0; k < 4; ++k)
+        {
+          const double s = cross(cc.b - cc.a, nodes[cells[c][k]] - cc.a);
+          if (std::abs(s) > kOnBoundaryTolerance * h * (cc.b - cc.a).norm())
+            node_H[cells[c][k]] = s > 0.0 ? 1 : -1;
+        }
+      }
+    std::vector<char> candidate(nodes.size(), 0);
+    for (unsigned c = 0; c < cells.size(); ++c)
+      if (crack_cells[c].state == CellCrack::cut)
+        for (unsigned k = 0; k < 4; ++k)
+          candidate[cells[c][k]] = 1;
+    if (path.size() >= 2)
+      for (unsigned n = 0; n < nodes.size(); ++n)
+        if (distance_to_path(nodes[n]) < kOnBoundaryTolerance * h)
+          candidate[n] = 1;
+    std::vector<unsigned> tips;
+    if (path.size() >= 2)
+      for (const Vec2* tip : {&path.front(), &path.back()})
+        if (!on_boundary(*tip))
+          tip_nodes(*tip, tips);
+    for (unsigned n : tips)
+      candidate[n] = 0;
+    node_enriched.assign(nodes.size(), 0);
+    removed = 0;
+    for (unsigned n = 0; n < nodes.size(); ++n)
+    {
+      if (!candidate[n])
+        continue;
+      double opposite = 0.0, support = 0.0;
+      for (unsigned c : node_cells[n])
+      {
+        const CellCrack& cc = crack_cells[c];
+        support += cell_area[c];
+        if (cc.state == CellCrack::cut)
+          opposite += node_H[n] > 0 ? cc.area_minus : cc.area_plus;
+        else if (cc.side != node_H[n])
+          opposite += cell_area[c];
+      }
+      if (opposite <= kCutAreaTolerance * support)
+        continue;
+      if (opposite < options.min_enrichment_area_fraction * support)
+      {
+        removed += 2;
+        continue;
+      }
+      node_enriched[n] = 1;
+    }
+    dirty = true;
+  }
+
+  void build_sub_quadrature(unsigned c, const std::vector<Vec2>& plus,
+                            const std::vector<Vec2>& minus, CellCrack& cc)
+  {
+    const d2::QGauss<1> g(kSubTriangleGauss);
+    std::vector<d2::Point<2>> points;
+    std::vector<double> weights;
+    std::vector<int> sides;
+    const auto& v = cells[c];
+    for (int s = 0; s < 2; ++s)
+    {
+      // Real-space sub-triangles; their Gauss points go to the reference cell with weights
+      // divided by the Jacobian there, so that FEValues' JxW are the real-space weights.
+      const std::vector<Vec2>& poly = s == 0 ? plus : minus;
+      const int H = s == 0 ? 1 : -1;
+      for (std::size_t t = 1; t + 1 < poly.size(); ++t)
+      {
+        const Vec2 v0 = poly[0], v1 = poly[t], v2 = poly[t + 1];
+        const double two_area = cross(v1 - v0, v2 - v0);
+        if (two_area <= 0.0)
+          continue;
+        for (unsigned i = 0; i < g.size(); ++i)
+          for (unsigned j = 0; j < g.size(); ++j)
+          {
+            const double a = g.point(i)[0], b = g.point(j)[0];
+            const Vec2 x = v0 + a * ((1 - b) * (v1 - v0) + b * (v2 - v0));
+            const Vec2 u = to_unit(c, x);
+            const double us = u.x(), ut = u.y();
+            Mat2 J;
+            J.col(0) = (1 - ut) * (nodes[v[1]] - nodes[v[0]]) + ut * (nodes[v[3]] - nodes[v[2]]);
+            J.col(1) = (1 - us) * (nodes[v[2]] - nodes[v[0]]) + us * (nodes[v[3]] - nodes[v[1]]);
+            points.emplace_back(u.x(), u.y());
+            weights.push_back(g.weight(i) * g.weight(j) * a * two_area / J.determinant());
+            sides.push_back(H);
+          }
+      }
+    }
+    const d2::Quadrature<2> quadrature(points, weights);
+    d2::FEValues<2> fv(mapping, fe_scalar, quadrature,
+                       d2::update_values | d2::update_gradients | d2::update_JxW_values |
+                           d2::update_quadrature_points);
+    fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell_it[c]));
+    cc.quad.resize(points.size());
+    cc.area_plus = cc.area_minus = 0.0;
+    for (unsigned p = 0; p < points.size(); ++p)
+    {
+      QPoint& q = cc.quad[p];
+      for (unsigned k = 0; k < 4; ++k)
+      {
+        q.N[k] = fv.shape_value(k, p);
+        q.grad[k] = to_vec(d2::Point<2>(fv.shape_grad(k, p)));
+      }
+      q.jxw = fv.JxW(p);
+      q.x = to_vec(fv.quadrature_point(p));
+      q.H = sides[p];
+      (q.H > 0 ? cc.area_plus : cc.area_minus) += q.jxw;
+    }
+  }
+
+  bool cell_enriched(unsigned c) const
+  {
+    for (unsigned k = 0; k < 4; ++k)
+      if (node_enriched[cells[c][k]])
+        return true;
+    return false;
+  }
+
+  // ---------------------------------------------------------------------------------------
+  // System
+  // ---------------------------------------------------------------------------------------
+  unsigned nearest_node(const Vec2& x) const
+  {
+    unsigned best = 0;
+    for (unsigned n = 1; n < nodes.size(); ++n)
+      if ((nodes[n] - x).squaredNorm() < (nodes[best] - x).squaredNorm())
+        best = n;
+    return best;
+  }
+
+  void choose_inertia_relief_nodes()
+  {
+    const unsigned a = nearest_node(centroid);
+    unsigned b = a;
+    for (unsigned n = 0; n < nodes.size(); ++n)
+      if ((nodes[n] - nodes[a]).squaredNorm() > (nodes[b] - nodes[a]).squaredNorm())
+        b = n;
+    set_pin_roller(a, b);
+  }
+
+  void set_pin_roller(unsigned a, unsigned b)
+  {
+    if (support_nodes[0] != a || support_nodes[1] != b)
+      dirty = true;
+    support_nodes = {a, b};
+    const Vec2 d = (nodes[b] - nodes[a]).normalized();
+    roller_normal = Vec2(-d.y(), d.x());
+  }
+
+  /// Evaluates the shape functions of the system FE of cell c at a point with scalar
+  /// values N, gradients G and Heaviside value H: phi_i = factor_i N_k e_d.
+  double factor(unsigned c, int comp, int k, int H) const
+  {
+    return comp >= 2 ? static_cast<double>(H - node_H[cells[c][k]]) : 1.0;
+  }
+
+  void local_system(unsigned c, unsigned fe_index, d2::FullMatrix<double>& Ke,
+                    std::array<d2::Vector<double>, 3>& fb, std::vector<double>& S) const
+  {
+    const unsigned n = fe_collection[fe_index].n_dofs_per_cell();
+    Ke.reinit(n, n);
+    for (auto& f : fb)
+      f.reinit(n);
+    S.assign(3 * n, 0.0);
+    const CellCrack& cc = crack_cells[c];
+    const bool use_sub = cc.state == CellCrack::cut && fe_index == 1;
+    const std::size_t nq = use_sub ? cc.quad.size() : 4;
+    const auto& comp = local_comp[fe_index];
+    const auto& kk = local_k[fe_index];
+    std::vector<Vec3> B(n);
+    std::vector<Vec2> phi(n);
+    for (std::size_t q = 0; q < nq; ++q)
+    {
+      QPoint qp = use_sub ? cc.quad[q] : cell_quad[c][q];
+      if (!use_sub)
+        qp.H = cc.side;
+      for (unsigned i = 0; i < n; ++i)
+      {
+        const int k = kk[i], d = comp[i] % 2;
+        const double f = factor(c, comp[i], k, qp.H);
+        const Vec2 g = f * qp.grad[k];
+        B[i] = d == 0 ? Vec3(g.x(), 0.0, g.y()) : Vec3(0.0, g.y(), g.x());
+        phi[i] = Vec2::Zero();
+        phi[i][d] = f * qp.N[k];
+      }
+      const Vec2 r = qp.x - centroid;
+      const std::array<Vec2, 3> body{Vec2(-1.0 / area, 0.0), Vec2(0.0, -1.0 / area),
+                                     Vec2(r.y(), -r.x()) / polar};
+      for (unsigned i = 0; i < n; ++i)
+      {
+        const Vec3 DB = D * B[i];
+        for (unsigned j = 0; j < n; ++j)
+          Ke(j, i) += thickness * qp.jxw * B[j].dot(DB);
+        for (int m = 0; m < 3; ++m)
+          fb[m](i) += qp.jxw * phi[i].dot(body[m]);
+        for (int r3 = 0; r3 < 3; ++r3)
+          S[r3 * n + i] += qp.jxw * DB[r3] / cell_area[c];
+      }
+    }
+  }
+
+  void setup_system()
+  {
+    for (unsigned c = 0; c < cells.size(); ++c)
+      cell_it[c]->set_active_fe_index(cell_enriched(c) ? 1 : 0);
+    dof_handler.distribute_dofs(fe_collection);
+    const unsigned ndofs = static_cast<unsigned>(dof_handler.n_dofs());
+    cell_dof_offset.assign(cells.size() + 1, 0);
+    cell_dofs.clear();
+    node_dof.assign(nodes.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX});
+    std::vector<d2::types::global_dof_index> local;
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const unsigned f = cell_it[c]->active_fe_index();
+      local.resize(fe_collection[f].n_dofs_per_cell());
+      cell_it[c]->get_dof_indices(local);
+      for (unsigned i = 0; i < local.size(); ++i)
+        node_dof[cells[c][local_k[f][i]]][local_comp[f][i]] = static_cast<unsigned>(local[i]);
+      cell_dofs.insert(cell_dofs.end(), local.begin(), local.end());
+      cell_dof_offset[c + 1] = static_cast<unsigned>(cell_dofs.size());
+    }
+
+    constraints.clear();
+    for (unsigned n = 0; n < nodes.size(); ++n)
+      if (!node_enriched[n])
+        for (int comp = 2; comp < 4; ++comp)
+          if (node_dof[n][comp] != UINT32_MAX && !constraints.is_constrained(node_dof[n][comp]))
+            constraints.add_line(node_dof[n][comp]);
+    if (support == Support::prescribed)
+    {
+      for (const auto& p : prescribed)
+      {
+        const unsigned dof = node_dof[nearest_node(p.point)][p.component];
+        if (!constraints.is_constrained(dof))
+          constraints.add_line(dof);
+        constraints.set_inhomogeneity(dof, p.value);
+      }
+    }
+    else
+    {
+      const unsigned a = support_nodes[0], b = support_nodes[1];
+      constraints.add_line(node_dof[a][0]);
+      constraints.add_line(node_dof[a][1]);
+      // roller: normal . u_b = 0, solved for the larger normal component.
+      const Vec2 nn = roller_normal;
+      const int big = std::abs(nn.x()) >= std::abs(nn.y()) ? 0 : 1;
+      const int other = 1 - big;
+      constraints.add_line(node_dof[b][big]);
+      constraints.add_entry(node_dof[b][big], node_dof[b][other], -nn[other] / nn[big]);
+    }
+    constraints.close();
+
+    d2::DynamicSparsityPattern dsp(ndofs, ndofs);
+    d2::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, true);
+    sparsity.copy_from(dsp);
+    K_full.reinit(sparsity);
+    K_cond.reinit(sparsity);
+    f_inhom.reinit(ndofs);
+    rhs_full.reinit(ndofs);
+    rhs.reinit(ndofs);
+    u.reinit(ndofs);
+    for (auto& f : f_body)
+      f.reinit(ndofs);
+
+    d2::FullMatrix<double> Ke;
+    std::array<d2::Vector<double>, 3> fb;
+    d2::Vector<double> zero;
+    cell_S.assign(cells.size(), {});
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const unsigned f = cell_it[c]->active_fe_index();
+      local_system(c, f, Ke, fb, cell_S[c]);
+      local.assign(cell_dofs.begin() + cell_dof_offset[c],
+                   cell_dofs.begin() + cell_dof_offset[c + 1]);
+      K_full.add(local, Ke);
+      zero.reinit(local.size());
+      constraints.distribute_local_to_global(Ke, zero, local, K_cond, f_inhom);
+      for (int m = 0; m < 3; ++m)
+        for (unsigned i = 0; i < local.size(); ++i)
+          f_body[m](local[i]) += fb[m](i);
+    }
+    umfpack.initialize(K_cond);
+    ++n_factorizations;
+
+    condense_lines.clear();
+    for (const auto& line : constraints.get_lines())
+    {
+      CondenseEntry e{static_cast<unsigned>(line.index), {}};
+      for (const auto& en : line.entries)
+        e.entries.emplace_back(static_cast<unsigned>(en.first), en.second);
+      condense_lines.push_back(std::move(e));
+    }
+    results.assign(cells.size(), ElementResult{});
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      results[c].centroid = cell_centroid[c];
+      results[c].area = cell_area[c];
+      results[c].cut = crack_cells[c].state == CellCrack::cut;
+    }
+    dirty = false;
+  }
+
+  // ---------------------------------------------------------------------------------------
+  // Solve
+  // ---------------------------------------------------------------------------------------
+  void add_point_load(const PointLoad& load)
+  {
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < boundary_faces.size(); ++i)
+    {
+      const double dd = distance_to_segment(load.point, boundary_faces[i].p0, boundary_faces[i].p1);
+      if (dd < best_d)
+      {
+        best_d = dd;
+        best = i;
+      }
+    }
+    const BoundaryFace& bf = boundary_faces[best];
+    const Vec2 e = bf.p1 - bf.p0;
+    const double s = std::clamp((load.point - bf.p0).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    const Vec2 uref = bf.u0 + s * (bf.u1 - bf.u0);
+    const Vec2 x = bf.p0 + s * e;
+    const unsigned c = bf.cell;
+    const unsigned f = cell_it[c]->active_fe_index();
+    const CellCrack& cc = crack_cells[c];
+    const int H =
+        cc.state == CellCrack::cut ? (cross(cc.b - cc.a, x - cc.a) >= 0.0 ? 1 : -1) : cc.side;
+    const d2::Point<2> up(uref.x(), uref.y());
+    for (unsigned i = cell_dof_offset[c], li = 0; i < cell_dof_offset[c + 1]; ++i, ++li)
+    {
+      const int comp = local_comp[f][li], k = local_k[f][li];
+      const double phi = factor(c, comp, k, H) * fe_scalar.shape_value(k, up);
+      rhs_full(cell_dofs[i]) += phi * load.force[comp % 2];
+    }
+  }
+
+  void solve(const std::vector<PointLoad>& loads)
+  {
+    if (support == Support::statically_determinate)
+    {
+      if (loads.size() >= 2)
+      {
+        std::size_t ia = 0, ib = 1;
+        double best = -1.0;
+        for (std::size_t i = 0; i < loads.size(); ++i)
+          for (std::size_t j = i + 1; j < loads.size(); ++j)
+          {
+            const double dd = (loads[i].point - loads[j].point).squaredNorm();
+            if (dd > best * (1.0 + 1e-12))
+            {
+              best = dd;
+              ia = i;
+              ib = j;
+            }
+          }
+        unsigned a = nearest_node(loads[ia].point), b = nearest_node(loads[ib].point);
+        if (a == b)
+          choose_inertia_relief_nodes();
+        else
+          set_pin_roller(a, b);
+      }
+      else
+        choose_inertia_relief_nodes();
+    }
+    else if (support == Support::inertia_relief && support_nodes[0] == UINT32_MAX)
+      choose_inertia_relief_nodes();
+    if (dirty)
+      setup_system();
+
+    rhs_full = 0.0;
+    Vec2 F(0, 0);
+    double M = 0.0;
+    for (const PointLoad& l : loads)
+    {
+      add_point_load(l);
+      F += l.force;
+      M += cross(l.point - centroid, l.force);
+    }
+    if (support == Support::inertia_relief)
+    {
+      rhs_full.add(F.x(), f_body[0], F.y(), f_body[1]);
+      rhs_full.add(M, f_body[2]);
+    }
+    rhs = rhs_full;
+    for (const auto& line : condense_lines)
+    {
+      const double v = rhs(line.row);
+      for (const auto& e : line.entries)
+        rhs(e.first) += e.second * v;
+      rhs(line.row) = 0.0;
+    }
+    rhs += f_inhom;
+    umfpack.solve(rhs);
+    u = rhs;
+    constraints.distribute(u);
+
+    for (unsigned c = 0; c < cells.size(); ++c)
+    {
+      const unsigned n = cell_dof_offset[c + 1] - cell_dof_offset[c];
+      const double* S = cell_S[c].data();
+      Vec3 s = Vec3::Zero();
+      for (unsigned i = 0; i < n; ++i)
+      {
+        const double ui = u(cell_dofs[cell_dof_offset[c] + i]);
+        s[0] += S[i] * ui;
+        s[1] += S[n + i] * ui;
+        s[2] += S[2 * n + i] * ui;
+      }
+      ElementResult& r = results[c];
+      r.stress = s;
+      r.principal = principal_compression(s[0], s[1], s[2]);
+      r.safety = safety_factor(hb, r.principal);
+    }
+    compute_reactions();
+  }
+
+  void compute_reactions()
+  {
+    reactions = Reactions{};
+    for (unsigned n = 0; n < nodes.size(); ++n)
+    {
+      Vec2 R(0, 0);
+      bool any = false;
+      for (int comp = 0; comp < 2; ++comp)
+      {
+        const unsigned dof = node_dof[n][comp];
+        if (dof == UINT32_MAX || !constraints.is_constrained(dof))
+          continue;
+        double r = -rhs_full(dof);
+        for (auto it = K_full.begin(dof); it != K_full.end(dof); ++it)
+          r += it->value() * u(it->column());
+        R[comp] = r;
+        any = true;
+      }
+      if (any)
+      {
+        reactions.nodal.emplace_back(n, R);
+        reactions.force += R;
+        reactions.moment += cross(nodes[n] - centroid, R);
+      }
+    }
+  }
+
+  /// Local displacement gradient / displacement at a point of cell c.
+  void eval_at(const Vec2& x, int side, Vec2* disp, Vec3* stress) const
+  {
+    int c = find_cell(x);
+    // On a crack along cell edges: the cell on the requested side.
+    if (c >= 0 && crack_cells[c].state != CellCrack::cut && path.size() >= 2 &&
+        distance_to_path(x) < kOnBoundaryTolerance * h)
+      for (unsigned k = 0; k < cells.size(); ++k)
+        if (crack_cells[k].side == side && inside_margin(k, x) > -kOnBoundaryTolerance * h)
+        {
+          c = static_cast<int>(k);
+          break;
+        }
+    require(c >= 0, "probe point lies outside the particle", "", "XfemModel");
+    const unsigned cu = static_cast<unsigned>(c);
+    const Vec2 ur = to_unit(cu, x);
+    const auto& v = cells[cu];
+    const double s = ur.x(), t = ur.y();
+    const std::array<double, 4> N{(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t};
+    const std::array<Vec2, 4> dN{Vec2(-(1 - t), -(1 - s)), Vec2(1 - t, -s), Vec2(-t, 1 - s),
+                                 Vec2(t, s)};
+    Mat2 J = Mat2::Zero();
+    for (int k = 0; k < 4; ++k)
+      J += nodes[v[k]] * dN[k].transpose();
+    const Mat2 Jinv_t = J.inverse().transpose();
+    const CellCrack& cc = crack_cells[cu];
+    int H = cc.side;
+    if (cc.state == CellCrack::cut)
+    {
+      const double cr = cross(cc.b - cc.a, x - cc.a);
+      H = std::abs(cr) < kOnBoundaryTolerance * h * (cc.b - cc.a).norm() ? side : (cr > 0 ? 1 : -1);
+    }
+    const unsigned f = cell_it[cu]->active_fe_index();
+    Vec2 uu(0, 0);
+    Mat2 G = Mat2::Zero(); // du_i/dx_j
+    for (unsigned i = cell_dof_offset[cu], li = 0; i < cell_dof_offset[cu + 1]; ++i, ++li)
+    {
+      const int comp = local_comp[f][li], k = local_k[f][li];
+      const double fac = factor(cu, comp, k, H);
+      const double ui = u(cell_dofs[i]);
+      uu[comp % 2] += fac * N[k] * ui;
+      G.row(comp % 2) += fac * ui * (Jinv_t * dN[k]).transpose();
+    }
+    if (disp)
+      *disp = uu;
+    if (stress)
+      *stress = D * Vec3(G(0, 0), G(1, 1), G(0, 1) + G(1, 0));
+  }
+};
+
+XfemModel::XfemModel(const ConvexPolygon& shape, const MaterialDef& material, double thickness,
+                     const CrackDef& def, const XfemOptions& options)
+    : impl_(std::make_unique<Impl>(shape, material, thickness, def, options))
+{
+}
+XfemModel::~XfemModel() = default;
+
+const ConvexPolygon& XfemModel::shape() const
+{
+  return impl_->shape;
+}
+std::size_t XfemModel::n_cells() const
+{
+  return impl_->cells.size();
+}
+std::size_t XfemModel::n_dofs() const
+{
+  return impl_->dof_handler.n_dofs();
+}
+const std::vector<Vec2>& XfemModel::nodes() const
+{
+  return impl_->nodes;
+}
+const std::vector<std::array<unsigned, 4>>& XfemModel::cells() const
+{
+  return impl_->cells;
+}
+double XfemModel::element_size() const
+{
+  return impl_->h;
+}
+void XfemModel::set_crack(const std::vector<Vec2>& path)
+{
+  impl_->set_crack(path);
+}
+const std::vector<Vec2>& XfemModel::crack_path() const
+{
+  return impl_->path;
+}
+std::vector<unsigned> XfemModel::enriched_nodes() const
+{
+  std::vector<unsigned> out;
+  for (unsigned n = 0; n < impl_->nodes.size(); ++n)
+    if (impl_->node_enriched[n])
+      out.push_back(n);
+  return out;
+}
+std::vector<unsigned> XfemModel::cut_cells() const
+{
+  std::vector<unsigned> out;
+  for (unsigned c = 0; c < impl_->cells.size(); ++c)
+    if (impl_->crack_cells[c].state == CellCrack::cut)
+      out.push_back(c);
+  return out;
+}
+int XfemModel::n_enrichments_removed() const
+{
+  return impl_->removed;
+}
+bool XfemModel::on_boundary(const Vec2& p) const
+{
+  return impl_->on_boundary(p);
+}
+void XfemModel::use_support(SupportScheme scheme)
+{
+  impl_->support = scheme == SupportScheme::inertia_relief ? Impl::Support::inertia_relief
+                                                           : Impl::Support::statically_determinate;
+  impl_->support_nodes = {UINT32_MAX, UINT32_MAX};
+  impl_->dirty = true;
+}
+void XfemModel::use_prescribed(std::vector<PrescribedDisplacement> constraints)
+{
+  for (const auto& p : constraints)
+    require(p.component == 0 || p.component == 1, "prescribed component must be 0 or 1", "",
+            "XfemModel::use_prescribed");
+  impl_->support = Impl::Support::prescribed;
+  impl_->prescribed = std::move(constraints);
+  impl_->dirty = true;
+}
+void XfemModel::solve(const std::vector<PointLoad>& loads)
+{
+  impl_->solve(loads);
+}
+int XfemModel::n_factorizations() const
+{
+  return impl_->n_factorizations;
+}
+const std::vector<ElementResult>& XfemModel::elements() const
+{
+  return impl_->results;
+}
+const HoekBrown& XfemModel::hoek_brown() const
+{
+  return impl_->hb;
+}
+Eigen::Vector3d XfemModel::stress_at(const Vec2& p, int side) const
+{
+  Vec3 s;
+  impl_->eval_at(p, side, nullptr, &s);
+  return s;
+}
+Vec2 XfemModel::displacement_at(const Vec2& p, int side) const
+{
+  Vec2 d;
+  impl_->eval_at(p, side, &d, nullptr);
+  return d;
+}
+Vec2 XfemModel::crack_opening_at(const Vec2& p) const
+{
+  return displacement_at(p, 1) - displacement_at(p, -1);
+}
+const Reactions& XfemModel::reactions() const
+{
+  return impl_->reactions;
+}
+Eigen::Vector3d XfemModel::average_stress_near(const Vec2& p, double radius) const
+{
+  const Impl& m = *impl_;
+  Vec3 s = Vec3::Zero();
+  double a = 0.0;
+  std::size_t nearest = 0;
+  for (std::size_t c = 0; c < m.cells.size(); ++c)
+  {
+    if ((m.cell_centroid[c] - p).squaredNorm() < (m.cell_centroid[nearest] - p).squaredNorm())
+      nearest = c;
+    if (m.crack_cells[c].state == CellCrack::cut || (m.cell_centroid[c] - p).norm() > radius)
+      continue;
+    s += m.cell_area[c] * m.results[c].stress;
+    a += m.cell_area[c];
+  }
+  return a > 0.0 ? Vec3(s / a) : m.results[nearest].stress;
+}
+Eigen::Vector3d XfemModel::average_stress_at_tip(const Vec2& tip) const
+{
+  const Impl& m = *impl_;
+  std::vector<unsigned> ring_nodes;
+  m.tip_nodes(tip, ring_nodes);
+  Vec3 s = Vec3::Zero();
+  double a = 0.0;
+  std::vector<char> seen(m.cells.size(), 0);
+  for (unsigned n : ring_nodes)
+    for (unsigned c : m.node_cells[n])
+      if (!seen[c] && m.crack_cells[c].state != CellCrack::cut)
+      {
+        seen[c] = 1;
+        s += m.cell_area[c] * m.results[c].stress;
+        a += m.cell_area[c];
+      }
+  return a > 0.0 ? Vec3(s / a) : average_stress_near(tip, 1.5 * m.h);
+}
+
+int XfemModel::find_cell(const Vec2& p) const
+{
+  return impl_->find_cell(p);
+}
+int XfemModel::cell_ahead(const Vec2& p, const Vec2& d) const
+{
+  return impl_->find_cell(p + kProbeStep * impl_->h * d.normalized());
+}
+Vec2 XfemModel::exit_point(int cell, const Vec2& p, const Vec2& d) const
+{
+  return impl_->exit_point(static_cast<unsigned>(cell), p, d.normalized());
+}
+
+} // namespace rubble::fem

@@ -1,0 +1,6 @@
+# The crack solvers of fem_backend/: Hoek–Brown, the structured mesh, the XFEM model against
+# closed forms (patch test, bars, Brazilian disk), stability cases, the solver's contract.
+rubble_test(test_hoek_brown SOURCES test_hoek_brown.cc LIBS rubble_fem)
+rubble_test(test_structured_mesh SOURCES test_structured_mesh.cc LIBS rubble_fem)
+rubble_test(test_xfem_model SOURCES test_xfem_model.cc LIBS rubble_fem)
+rubble_test(test_xfem_solver SOURCES test_xfem_solver.cc LIBS rubble_fem)

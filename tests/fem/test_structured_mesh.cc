@@ -1,0 +1,80 @@
+// The structured quadrilateral mesh covers the polygon exactly with convex cells, for
+// regular, elongated, slender and triangular shapes, at about the requested cell count.
+#include "rubble/fem/structured_mesh.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+namespace rubble::fem
+{
+namespace
+{
+/// Relative tolerance on the mesh area: straight cells between nodes on the polygon edges
+/// cover it exactly, up to the rounding of ~100 shoelace sums (1e-14 relative).
+constexpr double kAreaTolerance = 1e-12;
+
+ConvexPolygon regular(int n, double radius, double phase = 0.5 * M_PI)
+{
+  std::vector<Vec2> v;
+  for (int i = 0; i < n; ++i)
+  {
+    const double a = phase + 2.0 * M_PI * i / n;
+    v.emplace_back(radius * std::cos(a), radius * std::sin(a));
+  }
+  return ConvexPolygon(v);
+}
+
+double mesh_area(const QuadMesh& m)
+{
+  double a = 0.0;
+  for (const auto& c : m.cells)
+    a += 0.5 * cross(m.nodes[c[3]] - m.nodes[c[0]], m.nodes[c[2]] - m.nodes[c[1]]);
+  return a;
+}
+
+void expect_valid(const ConvexPolygon& p, int target)
+{
+  const QuadMesh m = make_structured_quad_mesh(p, target);
+  EXPECT_NEAR(mesh_area(m), p.area(), kAreaTolerance * p.area());
+  EXPECT_GE(min_corner_quality(m), -1e-9);
+  for (const Vec2& v : p.vertices())
+  {
+    double nearest = 1e300;
+    for (const Vec2& x : m.nodes)
+      nearest = std::min(nearest, (x - v).norm());
+    EXPECT_LT(nearest, 1e-12 * p.length_scale()) << "polygon vertex is not a mesh node";
+  }
+}
+
+TEST(StructuredMesh, TwentyGonHas121CellsAtDefault)
+{
+  const ConvexPolygon disk = regular(20, 0.05);
+  const QuadMesh m = make_structured_quad_mesh(disk, 120);
+  EXPECT_EQ(m.n_s, 11);
+  EXPECT_EQ(m.n_t, 11);
+  EXPECT_GT(min_corner_quality(m), 0.0);
+  expect_valid(disk, 120);
+}
+
+TEST(StructuredMesh, ManyShapesAreValid)
+{
+  expect_valid(regular(3, 1.0), 120);
+  expect_valid(regular(5, 1.0), 120);
+  expect_valid(regular(7, 0.02), 50);
+  expect_valid(regular(40, 1.0), 120);
+  expect_valid(ConvexPolygon({{0, 0}, {1, 0}, {1, 0.01}, {0, 0.01}}), 120); // 100:1
+  expect_valid(ConvexPolygon({{0, 0}, {1, 0}, {0.5, 0.02}}), 120);          // sliver
+  expect_valid(ConvexPolygon({{0, 0}, {3, 0}, {3.2, 0.4}, {2, 1}, {-0.3, 0.6}}), 30);
+}
+
+TEST(StructuredMesh, CellCountFollowsTarget)
+{
+  for (int target : {20, 60, 120, 300})
+  {
+    const QuadMesh m = make_structured_quad_mesh(regular(6, 1.0), target);
+    EXPECT_NEAR(static_cast<double>(m.cells.size()), target, 0.25 * target);
+  }
+}
+
+} // namespace
+} // namespace rubble::fem

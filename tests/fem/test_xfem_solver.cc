@@ -1,0 +1,254 @@
+// XfemSolver (the CrackSolver "xfem"): the contract of crack_solver.h, the Brazilian disk
+// breaking along its loaded diameter, a stopped crack resuming, the cache, and the
+// stability cases (0 or 1 contacts, tiny and slender particles).
+#include "rubble/backend_registry.h"
+#include "rubble/error.h"
+#include "rubble/fem/register.h"
+#include "rubble/fem/xfem_solver.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+#include <thread>
+
+namespace rubble::fem
+{
+namespace
+{
+MaterialDef sandstone()
+{
+  MaterialDef m;
+  m.name = "sandstone";
+  m.youngs_modulus = 20.0e9;
+  m.poisson_ratio = 0.24;
+  m.ucs = 105.3e6;
+  m.hoek_brown_mi = 13.0;
+  return m;
+}
+
+ConvexPolygon regular(int n, double radius, double phase = 0.5 * M_PI)
+{
+  std::vector<Vec2> v;
+  for (int i = 0; i < n; ++i)
+  {
+    const double a = phase + 2.0 * M_PI * i / n;
+    v.emplace_back(radius * std::cos(a), radius * std::sin(a));
+  }
+  return ConvexPolygon(v);
+}
+
+/// The Brazilian set-up of §3.4: 20-gon, D = 100 mm, t = 50 mm, diametral load P.
+struct Brazilian
+{
+  ConvexPolygon disk = regular(20, 0.05);
+  MaterialDef material = sandstone();
+  CrackHistory history;
+  double t = 0.05;
+
+  CrackAnalysisInput input(double P, ParticleId id = {1, 0})
+  {
+    CrackAnalysisInput in;
+    in.id = id;
+    in.shape = &disk;
+    in.material = &material;
+    in.thickness = t;
+    in.history = &history;
+    in.loads = {{{0, 0.05}, {0, -P}}, {{0, -0.05}, {0, P}}};
+    return in;
+  }
+};
+
+/// Area conservation of a split, relative: geometry/split.h promises 1e-12.
+constexpr double kSplitArea = 1e-12;
+
+TEST(XfemSolver, FewerThanTwoLoadsIsNoCrack)
+{
+  XfemSolver solver{CrackDef{}};
+  Brazilian b;
+  CrackAnalysisInput in = b.input(1e6);
+  in.loads.resize(1);
+  CrackResult r = solver.analyse(in);
+  EXPECT_EQ(r.outcome, CrackOutcome::no_crack);
+  EXPECT_EQ(r.n_solves, 0);
+  in.loads.clear();
+  EXPECT_EQ(solver.analyse(in).outcome, CrackOutcome::no_crack);
+}
+
+TEST(XfemSolver, LowLoadIsNoCrack)
+{
+  XfemSolver solver{CrackDef{}};
+  Brazilian b;
+  const CrackResult r = solver.analyse(b.input(1.0e3));
+  EXPECT_EQ(r.outcome, CrackOutcome::no_crack);
+  EXPECT_TRUE(r.history.empty());
+  EXPECT_EQ(r.n_solves, 1);
+}
+
+TEST(XfemSolver, BrazilianCrackStartsAtCentreAndFollowsLoadedDiameter)
+{
+  // sigma_x at the centre = 2P / (pi D t) = 10.2 MPa > sigma_t = sigma_ci / m_i = 8.1 MPa:
+  // the centre fails in tension first, and the crack runs along the vertical diameter.
+  XfemSolver solver{CrackDef{}};
+  Brazilian b;
+  const CrackResult r = solver.analyse(b.input(8.0e4));
+  ASSERT_NE(r.outcome, CrackOutcome::no_crack);
+  const double h = std::sqrt(b.disk.area() / 121.0);
+  double y_min = 0.0, y_max = 0.0;
+  for (const Vec2& p : r.history.path)
+  {
+    EXPECT_LT(std::abs(p.x()), 0.25 * h) << p.transpose();
+    y_min = std::min(y_min, p.y());
+    y_max = std::max(y_max, p.y());
+  }
+  // It crosses the centre and runs through at least 3/4 of the diameter.
+  EXPECT_LT(y_min, -0.375 * 0.1);
+  EXPECT_GT(y_max, 0.375 * 0.1);
+}
+
+TEST(XfemSolver, BrazilianDiskBreaksIntoHalvesAlongLoadedDiameter)
+{
+  // With point loads the last ligament under each load is in confined compression; it
+  // fails (Hoek-Brown shear) at about twice the load that starts the crack.
+  XfemSolver solver{CrackDef{}};
+  Brazilian b;
+  const CrackResult r = solver.analyse(b.input(3.0e5));
+  ASSERT_EQ(r.outcome, CrackOutcome::broken);
+  ASSERT_TRUE(r.piece_a && r.piece_b);
+  EXPECT_NEAR(r.piece_a->area() + r.piece_b->area(), b.disk.area(), kSplitArea * b.disk.area());
+  // Inside, the path stays within 1/4 element of the diameter; its ends, where the last
+  // ligament fails in shear beside the load point, within 1/2 element.
+  const double h = std::sqrt(b.disk.area() / 121.0);
+  const auto& path = r.history.path;
+  for (std::size_t i = 0; i < path.size(); ++i)
+  {
+    const bool end = i == 0 || i + 1 == path.size();
+    EXPECT_LT(std::abs(path[i].x()), (end ? 0.5 : 0.25) * h) << path[i].transpose();
+  }
+  // Halves: the split line is within 1/2 element of the diameter, so each piece is within
+  // 0.5 h x D of half the disk.
+  EXPECT_NEAR(r.piece_a->area(), 0.5 * b.disk.area(), 0.5 * h * 0.1);
+  EXPECT_GT(r.n_solves, 2);
+}
+
+TEST(XfemSolver, StoppedCrackIsTheNextStart)
+{
+  // A crack limited to one growth step stops inside; analysing again resumes from it.
+  XfemOptions options;
+  options.max_growth_steps = 1;
+  XfemSolver solver{CrackDef{}, options};
+  Brazilian b;
+  const CrackResult first = solver.analyse(b.input(3.0e5));
+  ASSERT_EQ(first.outcome, CrackOutcome::stopped);
+  ASSERT_GE(first.history.path.size(), 2u);
+  b.history = first.history;
+  const CrackResult second = solver.analyse(b.input(3.0e5));
+  EXPECT_NE(second.outcome, CrackOutcome::no_crack);
+  EXPECT_GT(second.history.path.size(), first.history.path.size());
+  // The old path is part of the new one.
+  for (const Vec2& p : first.history.path)
+  {
+    bool found = false;
+    for (const Vec2& q : second.history.path)
+      found = found || (p - q).norm() < 1e-12;
+    EXPECT_TRUE(found);
+  }
+}
+
+TEST(XfemSolver, CachedReanalysisEqualsFreshAnalysis)
+{
+  XfemSolver cached{CrackDef{}};
+  Brazilian b;
+  cached.analyse(b.input(1.0e3));
+  const XfemAnalysisDetail again = cached.analyse_detailed(b.input(2.0e3));
+  XfemSolver fresh{CrackDef{}};
+  const XfemAnalysisDetail reference = fresh.analyse_detailed(b.input(2.0e3));
+  ASSERT_EQ(again.elements.size(), reference.elements.size());
+  for (std::size_t c = 0; c < again.elements.size(); ++c)
+    EXPECT_LT((again.elements[c].stress - reference.elements[c].stress).norm(),
+              1e-9 * reference.elements[c].stress.norm() + 1e-6);
+  ASSERT_NE(cached.model({1, 0}), nullptr);
+  EXPECT_EQ(cached.model({1, 0})->n_factorizations(), 1);
+  cached.forget({1, 0});
+  EXPECT_EQ(cached.model({1, 0}), nullptr);
+}
+
+TEST(XfemSolver, DistinctIdsFromSeveralThreads)
+{
+  XfemSolver solver{CrackDef{}};
+  std::vector<CrackResult> results(4);
+  std::vector<std::thread> threads;
+  std::vector<Brazilian> set(4);
+  for (unsigned i = 0; i < 4; ++i)
+    threads.emplace_back(
+        [&, i] {
+          results[i] = solver.analyse(set[i].input(1.5e5, {i * 700, 0}));
+        });
+  for (auto& t : threads)
+    t.join();
+  for (const CrackResult& r : results)
+  {
+    EXPECT_EQ(r.outcome, results[0].outcome);
+    EXPECT_EQ(r.history.path.size(), results[0].history.path.size());
+  }
+}
+
+void expect_sane(const XfemAnalysisDetail& d)
+{
+  for (const ElementResult& e : d.elements)
+    EXPECT_TRUE(std::isfinite(e.stress.norm()));
+  if (d.result.outcome == CrackOutcome::broken)
+    EXPECT_TRUE(d.result.piece_a && d.result.piece_b);
+  else
+    EXPECT_FALSE(d.result.piece_a || d.result.piece_b);
+}
+
+TEST(XfemSolver, TinyAndSlenderParticlesAreStable)
+{
+  XfemSolver solver{CrackDef{}};
+  const MaterialDef m = sandstone();
+  const CrackHistory none;
+  struct Case
+  {
+    ConvexPolygon shape;
+    std::vector<PointLoad> loads;
+  };
+  std::vector<Case> cases;
+  // Tiny: a 0.1 mm hexagon, squeezed hard.
+  cases.push_back({regular(6, 1e-4, 0.0), {{{1e-4, 0}, {-50, 0}}, {{-1e-4, 0}, {50, 0}}}});
+  // Slender: 100 x 1 mm rod in three-point bending.
+  const ConvexPolygon rod({{-0.05, -0.0005}, {0.05, -0.0005}, {0.05, 0.0005}, {-0.05, 0.0005}});
+  cases.push_back(
+      {rod, {{{0, 0.0005}, {0, -2e3}}, {{-0.05, -0.0005}, {0, 1e3}}, {{0.05, -0.0005}, {0, 1e3}}}});
+  // Sliver triangle.
+  const ConvexPolygon sliver = ConvexPolygon({{0, 0}, {0.05, 0}, {0.025, 0.001}}).centred();
+  cases.push_back({sliver, {{sliver.vertex(0), {1e4, 0}}, {sliver.vertex(1), {-1e4, 0}}}});
+  std::uint32_t id = 10;
+  for (const Case& c : cases)
+  {
+    CrackAnalysisInput in;
+    in.id = {id++, 0};
+    in.shape = &c.shape;
+    in.material = &m;
+    in.thickness = 0.05;
+    in.history = &none;
+    in.loads = c.loads;
+    expect_sane(solver.analyse_detailed(in));
+  }
+}
+
+TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
+{
+  BackendRegistry registry;
+  register_solvers(registry);
+  SceneDef scene;
+  scene.crack.solver = "xfem";
+  auto solver = registry.make_crack_solver(scene);
+  EXPECT_EQ(solver->name(), "xfem");
+  scene.crack.mesh = MeshKind::unstructured;
+  EXPECT_THROW(registry.make_crack_solver(scene), Error);
+  scene.crack.mesh = MeshKind::structured;
+  scene.crack.element = ElementType::p1;
+  EXPECT_THROW(registry.make_crack_solver(scene), Error);
+}
+
+} // namespace
+} // namespace rubble::fem
