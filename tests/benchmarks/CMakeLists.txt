@@ -6,3 +6,6 @@ target_link_libraries(bench_geometry PRIVATE rubble_core benchmark::benchmark ru
 
 add_executable(bench_dem bench_dem.cc)
 target_link_libraries(bench_dem PRIVATE rubble_dem benchmark::benchmark rubble_warnings)
+
+add_executable(bench_xfem bench_xfem.cc)
+target_link_libraries(bench_xfem PRIVATE rubble_fem benchmark::benchmark rubble_warnings)
