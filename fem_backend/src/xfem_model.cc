@@ -12,6 +12,7 @@
 #include "rubble/fem/xfem_solver.h"
 
 #include <Eigen/LU>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 #include <deal.II/base/quadrature.h>
@@ -28,7 +29,6 @@
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/full_matrix.h>
-#include <deal.II/lac/sparse_direct.h>
 #include <deal.II/lac/sparse_matrix.h>
 #include <deal.II/lac/sparsity_pattern.h>
 #include <deal.II/lac/vector.h>
@@ -51,6 +51,9 @@ constexpr double kCutAreaTolerance = 1e-9;
 /// pieces that only graze a cell's corner or edge are ~1e-9 long (the on-boundary band);
 /// 1e-6 is far above that and far below any real crossing.
 constexpr double kMinChord = 1e-6;
+
+/// Local DoFs of the enriched Q1 element: 4 nodes x (2 standard + 2 enriched).
+constexpr unsigned kMaxLocalDofs = 16;
 
 /// Newton iterations at most for the inverse of the bilinear map. Reason: it converges
 /// quadratically from the cell centre for convex cells; 20 is far beyond what is needed.
@@ -153,7 +156,11 @@ struct XfemModel::Impl
   d2::AffineConstraints<double> constraints;
   d2::SparsityPattern sparsity;
   d2::SparseMatrix<double> K_full, K_cond;
-  d2::SparseDirectUMFPACK umfpack;
+  // Factorization of the condensed matrix. Eigen's simplicial LDL^T (AMD ordering) rather
+  // than deal.II's SparseDirectUMFPACK: measured on the 120-cell benchmark particle, UMFPACK's
+  // solve (with its iterative refinement) took ~30 us of a 56 us re-analysis.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  Eigen::VectorXd solution;
   d2::Vector<double> f_inhom, rhs_full, rhs, u;
   std::array<d2::Vector<double>, 3> f_body; // unit Fx, Fy, Mz inertia-relief loads
   struct CondenseEntry
@@ -762,8 +769,8 @@ struct XfemModel::Impl
     const std::size_t nq = use_sub ? cc.quad.size() : 4;
     const auto& comp = local_comp[fe_index];
     const auto& kk = local_k[fe_index];
-    std::vector<Vec3> B(n);
-    std::vector<Vec2> phi(n);
+    std::array<Vec3, kMaxLocalDofs> B;
+    std::array<Vec2, kMaxLocalDofs> phi;
     for (std::size_t q = 0; q < nq; ++q)
     {
       QPoint qp = use_sub ? cc.quad[q] : cell_quad[c][q];
@@ -874,7 +881,22 @@ struct XfemModel::Impl
         for (unsigned i = 0; i < local.size(); ++i)
           f_body[m](local[i]) += fb[m](i);
     }
-    umfpack.initialize(K_cond);
+    {
+      std::vector<Eigen::Triplet<double>> triplets;
+      triplets.reserve(K_cond.n_nonzero_elements());
+      for (unsigned r = 0; r < ndofs; ++r)
+        for (auto it = K_cond.begin(r); it != K_cond.end(r); ++it)
+          if (it->value() != 0.0)
+            triplets.emplace_back(r, static_cast<int>(it->column()), it->value());
+      Eigen::SparseMatrix<double> A(ndofs, ndofs);
+      A.setFromTriplets(triplets.begin(), triplets.end());
+      ldlt.compute(A);
+      require(ldlt.info() == Eigen::Success,
+              "the crack analysis of a particle has a singular stiffness matrix",
+              "a piece of the particle is not held: check the supports (or report a bug)",
+              "XfemModel");
+      solution.resize(ndofs);
+    }
     ++n_factorizations;
 
     condense_lines.clear();
@@ -986,8 +1008,8 @@ struct XfemModel::Impl
       rhs(line.row) = 0.0;
     }
     rhs += f_inhom;
-    umfpack.solve(rhs);
-    u = rhs;
+    solution = ldlt.solve(Eigen::Map<const Eigen::VectorXd>(rhs.begin(), rhs.size()));
+    std::copy(solution.data(), solution.data() + solution.size(), u.begin());
     constraints.distribute(u);
 
     for (unsigned c = 0; c < cells.size(); ++c)

@@ -131,10 +131,15 @@ const XfemModel* XfemSolver::model(ParticleId id) const
 
 CrackResult XfemSolver::analyse(const CrackAnalysisInput& input)
 {
-  return analyse_detailed(input).result;
+  return run(input, false).result;
 }
 
 XfemAnalysisDetail XfemSolver::analyse_detailed(const CrackAnalysisInput& input)
+{
+  return run(input, true);
+}
+
+XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_detail)
 {
   require(input.shape && input.material && input.history,
           "crack analysis input needs a shape, a material and a history", "",
@@ -189,8 +194,11 @@ XfemAnalysisDetail XfemSolver::analyse_detailed(const CrackAnalysisInput& input)
         worst = c;
     if (!(el[worst].safety.value < 1.0))
     {
-      detail.elements = el;
-      detail.reactions = model->reactions();
+      if (with_detail)
+      {
+        detail.elements = el;
+        detail.reactions = model->reactions();
+      }
       result.n_enrichments_removed = model->n_enrichments_removed();
       return detail;
     }
@@ -258,9 +266,12 @@ XfemAnalysisDetail XfemSolver::analyse_detailed(const CrackAnalysisInput& input)
     changed = true;
   }
 
-  detail.elements = model->elements();
-  detail.enriched_nodes = model->enriched_nodes();
-  detail.reactions = model->reactions();
+  if (with_detail)
+  {
+    detail.elements = model->elements();
+    detail.enriched_nodes = model->enriched_nodes();
+    detail.reactions = model->reactions();
+  }
   result.n_enrichments_removed = model->n_enrichments_removed();
   if (!changed)
     return detail;

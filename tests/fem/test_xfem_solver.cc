@@ -3,6 +3,7 @@
 // stability cases (0 or 1 contacts, tiny and slender particles).
 #include "rubble/backend_registry.h"
 #include "rubble/error.h"
+#include "rubble/fem/fem_line_solver.h"
 #include "rubble/fem/register.h"
 #include "rubble/fem/xfem_solver.h"
 
@@ -235,6 +236,32 @@ TEST(XfemSolver, TinyAndSlenderParticlesAreStable)
   }
 }
 
+TEST(FemLineSolver, BrazilianDiskSplitsAlongBestFitLineOfFailedElements)
+{
+  // The failed elements (tension along the diameter, crushing under the loads) lie on the
+  // vertical diameter, and so does their best-fit line, to within half an element: failed
+  // elements count whole, and the 11 x 11 mesh is not symmetric about the diameter (the
+  // method's mesh dependence, Fig. 11 of the paper).
+  FemLineSolver solver{CrackDef{}};
+  Brazilian b;
+  const CrackResult r = solver.analyse(b.input(8.0e4));
+  ASSERT_EQ(r.outcome, CrackOutcome::broken);
+  ASSERT_EQ(r.history.path.size(), 2u);
+  const double h = std::sqrt(b.disk.area() / 121.0);
+  for (const Vec2& p : r.history.path)
+  {
+    EXPECT_LT(std::abs(p.x()), 0.5 * h);
+    EXPECT_NEAR(std::abs(p.y()), 0.05, 0.05 * (1 - std::cos(M_PI / 20)) + 1e-12);
+  }
+  EXPECT_NEAR(r.piece_a->area() + r.piece_b->area(), b.disk.area(), kSplitArea * b.disk.area());
+  EXPECT_EQ(r.n_solves, 1);
+  // Below failure, and with fewer than two loads: no crack.
+  EXPECT_EQ(solver.analyse(b.input(1.0e3)).outcome, CrackOutcome::no_crack);
+  CrackAnalysisInput one = b.input(8.0e4);
+  one.loads.resize(1);
+  EXPECT_EQ(solver.analyse(one).outcome, CrackOutcome::no_crack);
+}
+
 TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
 {
   BackendRegistry registry;
@@ -243,6 +270,9 @@ TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
   scene.crack.solver = "xfem";
   auto solver = registry.make_crack_solver(scene);
   EXPECT_EQ(solver->name(), "xfem");
+  scene.crack.solver = "fem_line";
+  EXPECT_EQ(registry.make_crack_solver(scene)->name(), "fem_line");
+  scene.crack.solver = "xfem";
   scene.crack.mesh = MeshKind::unstructured;
   EXPECT_THROW(registry.make_crack_solver(scene), Error);
   scene.crack.mesh = MeshKind::structured;

@@ -212,6 +212,8 @@ public:
   struct Cache;
 
 private:
+  XfemAnalysisDetail run(const CrackAnalysisInput& input, bool with_detail);
+
   CrackDef def_;
   XfemOptions options_;
   std::unique_ptr<Cache> cache_;
