@@ -6,6 +6,8 @@
 #include "rubble/fem/fem_line_solver.h"
 #include "rubble/fem/register.h"
 #include "rubble/fem/xfem_solver.h"
+#include "rubble/geometry/particle_generator.h"
+#include "rubble/random.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -234,6 +236,63 @@ TEST(XfemSolver, TinyAndSlenderParticlesAreStable)
     in.loads = c.loads;
     expect_sane(solver.analyse_detailed(in));
   }
+}
+
+TEST(XfemSolver, RandomParticlesUnderRandomContactsStaySane)
+{
+  // 40 generator particles of 35-57 mm with 2-6 contact forces of random size and
+  // direction (pushing inwards, 10-200 kN on t = 50 mm: many crack). Every analysis
+  // terminates with finite stresses, a consistent outcome and conserved area.
+  Random random(11);
+  XfemSolver solver{CrackDef{}};
+  const MaterialDef m = sandstone();
+  int n_broken = 0;
+  std::array<int, 3> outcomes{};
+  for (std::uint32_t i = 0; i < 40; ++i)
+  {
+    ConvexPolygon raw =
+        make_ellipse_polygon(random.integer(5, 9), random.uniform(1.0, 2.5), 0.6, random);
+    const double scale = random.uniform(0.035, 0.057) / raw.equivalent_diameter();
+    std::vector<Vec2> v;
+    for (const Vec2& x : raw.vertices())
+      v.push_back(scale * x);
+    const ConvexPolygon shape = ConvexPolygon(v).centred();
+    CrackHistory none;
+    CrackAnalysisInput in;
+    in.id = {100 + i, 0};
+    in.shape = &shape;
+    in.material = &m;
+    in.thickness = 0.05;
+    in.history = &none;
+    const int n_loads = random.integer(2, 6);
+    for (int k = 0; k < n_loads; ++k)
+    {
+      const std::size_t e =
+          static_cast<std::size_t>(random.integer(0, static_cast<int>(shape.n_vertices()) - 1));
+      const Vec2 p =
+          shape.vertex(e) + random.uniform(0.0, 1.0) * (shape.vertex(e + 1) - shape.vertex(e));
+      const Vec2 inward = -p.normalized();
+      const double angle = random.uniform(-0.5, 0.5);
+      const Vec2 dir(std::cos(angle) * inward.x() - std::sin(angle) * inward.y(),
+                     std::sin(angle) * inward.x() + std::cos(angle) * inward.y());
+      in.loads.push_back({p, random.uniform(1e4, 2e5) * dir});
+    }
+    const XfemAnalysisDetail d = solver.analyse_detailed(in);
+    expect_sane(d);
+    EXPECT_LE(d.n_growth_steps, static_cast<int>(d.elements.size()));
+    if (d.result.outcome == CrackOutcome::broken)
+    {
+      ++n_broken;
+      EXPECT_NEAR(d.result.piece_a->area() + d.result.piece_b->area(), shape.area(),
+                  kSplitArea * shape.area());
+    }
+    if (d.result.outcome != CrackOutcome::no_crack)
+      EXPECT_GE(d.result.history.path.size(), 2u);
+    ++outcomes[static_cast<int>(d.result.outcome)];
+  }
+  std::printf("outcomes: %d no crack, %d stopped, %d broken\n", outcomes[0], outcomes[1],
+              outcomes[2]);
+  EXPECT_GT(n_broken, 0);
 }
 
 TEST(FemLineSolver, BrazilianDiskSplitsAlongBestFitLineOfFailedElements)
