@@ -107,6 +107,25 @@ TEST(XfemSolver, BrazilianCrackStartsAtCentreAndFollowsLoadedDiameter)
   EXPECT_GT(y_max, 0.375 * 0.1);
 }
 
+TEST(XfemSolver, BrazilianCrackIsTheSameUnderThePapersSupports)
+{
+  // Balanced loads: the statically determinate supports (pin and roller at the two load
+  // points) give the same stress field, hence the same crack, as inertia relief.
+  CrackDef determinate;
+  determinate.support = SupportScheme::statically_determinate;
+  XfemSolver paper{determinate};
+  XfemSolver relief{CrackDef{}};
+  Brazilian b;
+  const CrackResult r1 = paper.analyse(b.input(8.0e4));
+  const CrackResult r2 = relief.analyse(b.input(8.0e4));
+  ASSERT_EQ(r1.outcome, r2.outcome);
+  ASSERT_EQ(r1.history.path.size(), r2.history.path.size());
+  // Same path to the solver's rounding: the fields agree to ~1e-9 relative, and a growth
+  // direction moves a crack point by at most that times an element.
+  for (std::size_t i = 0; i < r1.history.path.size(); ++i)
+    EXPECT_LT((r1.history.path[i] - r2.history.path[i]).norm(), 1e-8);
+}
+
 TEST(XfemSolver, BrazilianDiskBreaksIntoHalvesAlongLoadedDiameter)
 {
   // With point loads the last ligament under each load is in confined compression; it
