@@ -25,6 +25,7 @@ add_subdirectory(dem)
 add_subdirectory(box2d)
 add_subdirectory(scene)
 add_subdirectory(cli)
+add_subdirectory(fem)
 
 if(RUBBLE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
