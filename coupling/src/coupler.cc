@@ -105,8 +105,14 @@ BreakageRound Coupler::round()
   shapes.reserve(jobs_.size());
   for (const Job& j : jobs_)
   {
-    const ParticleState& st = states_[j.state];
-    shapes.push_back(dem_.shape(j.id).transformed(to_body(st)));
+    // A rigid particle's body-frame shape never changes: it is computed once, so that the
+    // solver sees the very same vertices every round (and can keep its mesh and
+    // factorization) instead of a re-rotated copy that differs in the last bits.
+    auto it = body_shapes_.find(j.id);
+    if (it == body_shapes_.end())
+      it =
+          body_shapes_.emplace(j.id, dem_.shape(j.id).transformed(to_body(states_[j.state]))).first;
+    shapes.push_back(it->second);
   }
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
@@ -193,6 +199,7 @@ BreakageRound Coupler::round()
   for (const ParticleId p : parents)
   {
     histories_.erase(p);
+    body_shapes_.erase(p);
     solver_.forget(p);
   }
   r.broken = static_cast<int>(events.size());

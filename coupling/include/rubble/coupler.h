@@ -86,6 +86,7 @@ private:
   const SceneDef& scene_;
   int threads_;
   std::map<ParticleId, CrackHistory> histories_;
+  std::map<ParticleId, ConvexPolygon> body_shapes_; ///< body frame, fixed for a rigid particle
   BreakageTotals totals_;
   // Scratch, kept between rounds.
   std::vector<ParticleState> states_;
