@@ -12,6 +12,8 @@ add_library(rubble_fem
 target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # deal_ii_setup_target uses the plain target_link_libraries signature, so we do too.
 target_link_libraries(rubble_fem rubble_core)
-target_compile_options(rubble_fem PRIVATE -Wall -Wextra)
+# -Wno-missing-braces: deal.II's flags turn on a warning against std::array brace elision,
+# which is standard C++ (since C++14) and what the code uses.
+target_compile_options(rubble_fem PRIVATE -Wall -Wextra -Wno-missing-braces)
 deal_ii_setup_target(rubble_fem)
 add_library(rubble::fem ALIAS rubble_fem)
