@@ -14,6 +14,6 @@ target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(rubble_fem rubble_core)
 # -Wno-missing-braces: deal.II's flags turn on a warning against std::array brace elision,
 # which is standard C++ (since C++14) and what the code uses.
-target_compile_options(rubble_fem PRIVATE -Wall -Wextra -Wno-missing-braces)
 deal_ii_setup_target(rubble_fem)
+target_compile_options(rubble_fem PRIVATE -Wall -Wextra -Wno-missing-braces)
 add_library(rubble::fem ALIAS rubble_fem)
