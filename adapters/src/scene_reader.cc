@@ -872,6 +872,9 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                   "min_fragment_percent", percent, kOne, half_open(0.0, 50.0),
                   "a split that leaves a fragment below this % of the parent's area is not made");
               d.min_fragment_fraction = percent / 100.0;
+              g.real("min_diameter_mm", d.min_diameter, kMillimetre, positive(),
+                     "particles with a smaller equivalent diameter are not analysed (they "
+                     "would shrink the time step and the mesh without end)");
             });
       });
 

@@ -88,6 +88,11 @@ BreakageRound Coupler::round()
       ++r.skipped_boundary;
       continue;
     }
+    if (dem_.shape(st.id).equivalent_diameter() < scene_.effects.breakage->min_diameter)
+    {
+      ++r.skipped_small;
+      continue;
+    }
     if (end - l < 2)
     {
       // The crack solver's contract: fewer than two loads is no crack. Not calling it is

@@ -9,7 +9,8 @@
 ///     angle, so that a crack stays where it is in the grain as the grain turns);
 ///  3. replaces every particle whose crack reached its boundary by its two pieces.
 ///
-/// Breakable: free (not fixed), not a boundary particle (paper §4), with two or more loads.
+/// Breakable: free (not fixed), not a boundary particle (paper §4), not smaller than
+/// BreakageDef::min_diameter, with two or more loads.
 /// Work is split over threads by particle; the results are gathered by particle index and
 /// the events applied in increasing id order, so the outcome does not depend on the number
 /// of threads.
@@ -37,6 +38,7 @@ struct BreakageRound
   int analysed = 0;         ///< particles handed to the crack solver
   int skipped_boundary = 0; ///< boundary particles (never broken)
   int skipped_unloaded = 0; ///< free particles with fewer than two loads
+  int skipped_small = 0;    ///< below BreakageDef::min_diameter
   int newly_cracked = 0;    ///< particles whose crack started or grew and stopped
   int broken = 0;           ///< particles replaced by two
   int rejected_slivers = 0; ///< splits not made: a piece below the fragment threshold

@@ -167,6 +167,11 @@ struct BreakageDef
 {
   double interval_percent = 0.4; ///< DEM/XFEM interval, % of the total DEM cycles (paper: 0.4)
   double min_fragment_fraction = 0.01; ///< 1, smaller fragments are not split off
+  /// m, equivalent diameter below which a particle is not analysed. Reason: fragments of
+  /// fragments would otherwise shrink without end (a 120-grain test with UCS 10 MPa reached
+  /// 1e-16 m^2), and with them the time step, which scales with sqrt(m_min). 5 mm is a
+  /// seventh of the paper's smallest grain (35 mm) and still meshes into ~100 elements.
+  double min_diameter = 0.005;
 };
 
 /// Physical effects. Absent means not simulated and not built.

@@ -1,0 +1,57 @@
+// A small BE run, as a user runs it (scene file -> Simulation with the polygon engine and the
+// XFEM solver): grains really break, area is conserved, and nothing becomes non-finite.
+#include "rubble/dem/register.h"
+#include "rubble/fem/register.h"
+#include "rubble/io/scene_reader.h"
+#include "rubble/simulation.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <gtest/gtest.h>
+
+using namespace rubble;
+
+TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
+{
+  const std::string file =
+      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_breakage.toml";
+  const SceneDef scene = io::read_scene_file(file, {});
+  BackendRegistry registry;
+  dem::register_engines(registry);
+  fem::register_solvers(registry);
+  const RunReport r = Simulation(scene, registry).run();
+
+  ASSERT_TRUE(r.crack_solver_built);
+  for (const StageReport& s : r.stages)
+    EXPECT_TRUE(s.reached) << s.name << " stopped at max_cycles";
+  EXPECT_GT(r.breakage.broken, 0) << "the weak rock should break within 4 % of shear";
+  EXPECT_GT(r.stages.back().breakage_rounds, 0);
+  // Each event replaces one particle by two.
+  EXPECT_EQ(r.final_shapes.size(), r.particles.shapes.size() + r.breakage.broken);
+
+  // Area: the pieces of every split add up to their parent (rubble::split, 1e-12), over at
+  // most a few dozen events: 1e-10 of the total.
+  constexpr double kAreaTolerance = 1e-10;
+  double area = 0.0;
+  for (const ConvexPolygon& p : r.final_shapes)
+    area += p.area();
+  EXPECT_NEAR(area, r.solid_area, kAreaTolerance * r.solid_area);
+
+  // No fragment below the breakable size was made from a fragment below it: every piece is
+  // at least min_fragment_fraction of a parent that was at least min_diameter across.
+  const double d_min = scene.effects.breakage->min_diameter;
+  const double a_min =
+      scene.effects.breakage->min_fragment_fraction * 3.14159265358979 / 4 * d_min * d_min;
+  for (const ConvexPolygon& p : r.final_shapes)
+    EXPECT_GT(p.area(), a_min);
+
+  for (const StageSample& x : r.samples)
+  {
+    ASSERT_TRUE(std::isfinite(x.sigma_1) && std::isfinite(x.sigma_2) &&
+                std::isfinite(x.kinetic_energy))
+        << "at cycle " << x.cycle;
+    EXPECT_GE(x.n_broken, 0);
+  }
+  EXPECT_EQ(r.samples.back().n_broken, r.breakage.broken);
+  EXPECT_EQ(r.samples.back().n_particles, static_cast<int>(r.final_shapes.size()));
+}
