@@ -306,7 +306,9 @@ TEST(XfemSolver, RandomParticlesUnderRandomContactsStaySane)
                   kSplitArea * shape.area());
     }
     if (d.result.outcome != CrackOutcome::no_crack)
+    {
       EXPECT_GE(d.result.history.path.size(), 2u);
+    }
     ++outcomes[static_cast<int>(d.result.outcome)];
   }
   std::printf("outcomes: %d no crack, %d stopped, %d broken\n", outcomes[0], outcomes[1],
