@@ -1,5 +1,6 @@
 // The structured quadrilateral mesh covers the polygon exactly with convex cells, for
 // regular, elongated, slender and triangular shapes, at about the requested cell count.
+#include "fem/fem_test_util.h"
 #include "rubble/fem/structured_mesh.h"
 
 #include <cmath>
@@ -13,16 +14,7 @@ namespace
 /// cover it exactly, up to the rounding of ~100 shoelace sums (1e-14 relative).
 constexpr double kAreaTolerance = 1e-12;
 
-ConvexPolygon regular(int n, double radius, double phase = 0.5 * M_PI)
-{
-  std::vector<Vec2> v;
-  for (int i = 0; i < n; ++i)
-  {
-    const double a = phase + 2.0 * M_PI * i / n;
-    v.emplace_back(radius * std::cos(a), radius * std::sin(a));
-  }
-  return ConvexPolygon(v);
-}
+using rubble::testing::regular;
 
 double mesh_area(const QuadMesh& m)
 {

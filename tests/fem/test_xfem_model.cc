@@ -2,6 +2,7 @@
 // in tension (uncut: E A delta / L; cut through: no stiffness), the crack closing at its
 // tip, the Brazilian disk's centre stress, reactions of balanced loads, and the numerical
 // stability cases (crack through nodes, along edges, next to a node, to a vertex).
+#include "fem/fem_test_util.h"
 #include "rubble/error.h"
 #include "rubble/fem/xfem_solver.h"
 #include "rubble/geometry/split.h"
@@ -28,16 +29,7 @@ MaterialDef rock()
   return m;
 }
 
-ConvexPolygon regular(int n, double radius, double phase = 0.5 * M_PI)
-{
-  std::vector<Vec2> v;
-  for (int i = 0; i < n; ++i)
-  {
-    const double a = phase + 2.0 * M_PI * i / n;
-    v.emplace_back(radius * std::cos(a), radius * std::sin(a));
-  }
-  return ConvexPolygon(v);
-}
+using rubble::testing::regular;
 
 Eigen::Matrix3d plane_stress(const MaterialDef& m)
 {

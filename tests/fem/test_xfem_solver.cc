@@ -1,6 +1,7 @@
 // XfemSolver (the CrackSolver "xfem"): the contract of crack_solver.h, the Brazilian disk
 // breaking along its loaded diameter, a stopped crack resuming, the cache, and the
 // stability cases (0 or 1 contacts, tiny and slender particles).
+#include "fem/fem_test_util.h"
 #include "rubble/backend_registry.h"
 #include "rubble/error.h"
 #include "rubble/fem/fem_line_solver.h"
@@ -28,16 +29,7 @@ MaterialDef sandstone()
   return m;
 }
 
-ConvexPolygon regular(int n, double radius, double phase = 0.5 * M_PI)
-{
-  std::vector<Vec2> v;
-  for (int i = 0; i < n; ++i)
-  {
-    const double a = phase + 2.0 * M_PI * i / n;
-    v.emplace_back(radius * std::cos(a), radius * std::sin(a));
-  }
-  return ConvexPolygon(v);
-}
+using rubble::testing::regular;
 
 /// The Brazilian set-up of §3.4: 20-gon, D = 100 mm, t = 50 mm, diametral load P.
 struct Brazilian
