@@ -220,12 +220,7 @@ struct XfemModel::Impl
        const XfemOptions& o)
       : shape(s), def(d), options(o), thickness(t)
   {
-    require(d.element == ElementType::q1,
-            "crack.element = p1/q2 is not yet implemented in the xfem solver",
-            "use crack.element = \"q1\" (FE_Q(1) on quadrilaterals, the default)", "XfemModel");
-    require(d.mesh == MeshKind::structured,
-            "crack.mesh = \"unstructured\" is not yet implemented in the xfem solver",
-            "use crack.mesh = \"structured\" (the default)", "XfemModel");
+    require_supported(d, "XfemModel");
     require(m.youngs_modulus > 0.0 && std::isfinite(m.youngs_modulus),
             "material '" + m.name + "' needs a positive Young's modulus", "set youngs_modulus");
     require(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5,

@@ -94,16 +94,21 @@ struct TipCandidate
 };
 } // namespace
 
+void require_supported(const CrackDef& def, const std::string& where)
+{
+  require(def.element == ElementType::q1,
+          "crack.element = p1/q2 is not yet implemented in the xfem solver",
+          "use crack.element = \"q1\" (FE_Q(1) on quadrilaterals, the default)", where);
+  require(def.mesh == MeshKind::structured,
+          "crack.mesh = \"unstructured\" is not yet implemented in the xfem solver",
+          "use crack.mesh = \"structured\" (the default)", where);
+}
+
 XfemSolver::XfemSolver(const CrackDef& def, const XfemOptions& options)
     : def_(def), options_(options), cache_(std::make_unique<Cache>())
 {
   // Fail early, with the hint, for options that are not available.
-  require(def.element == ElementType::q1,
-          "crack.element = p1/q2 is not yet implemented in the xfem solver",
-          "use crack.element = \"q1\" (FE_Q(1) on quadrilaterals, the default)", "XfemSolver");
-  require(def.mesh == MeshKind::structured,
-          "crack.mesh = \"unstructured\" is not yet implemented in the xfem solver",
-          "use crack.mesh = \"structured\" (the default)", "XfemSolver");
+  require_supported(def, "XfemSolver");
   require(def.target_elements >= 4, "crack.target_elements must be at least 4",
           "the paper uses about 120 elements per particle", "XfemSolver");
 }

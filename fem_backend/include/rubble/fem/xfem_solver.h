@@ -59,6 +59,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace rubble::fem
@@ -107,6 +108,10 @@ struct Reactions
   /// N, per constrained node: (node index, reaction force).
   std::vector<std::pair<unsigned, Vec2>> nodal;
 };
+
+/// Throws rubble::Error, with a hint, for crack options the xfem solver does not offer yet
+/// (element p1/q2, unstructured mesh). `where` names the caller in the message.
+void require_supported(const CrackDef& def, const std::string& where);
 
 /// One particle's XFEM model. Not thread-safe; one per thread or per particle.
 class XfemModel
