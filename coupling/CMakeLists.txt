@@ -9,6 +9,7 @@ add_library(rubble_core
   src/geometry/convex_hull.cc
   src/particle_set.cc
   src/backend_registry.cc
+  src/dem_engine.cc
   src/pile_measures.cc
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

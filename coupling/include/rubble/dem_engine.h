@@ -88,6 +88,8 @@ struct BoundaryState
 
   /// Void area over solid area inside the boundary (0 without a boundary).
   double void_ratio() const { return solid_area > 0.0 ? (area - solid_area) / solid_area : 0.0; }
+  /// Sets area, centre, width and height from `polygon` (for engines). @pre not empty.
+  void measure_polygon();
 };
 
 /// Scalar measures of the state of an assembly.

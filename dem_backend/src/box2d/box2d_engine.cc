@@ -1009,23 +1009,7 @@ BoundaryState Box2dEngine::boundary_state() const
       }
     }
   }
-  Box2 box{b.polygon.front(), b.polygon.front()};
-  double a2 = 0.0;
-  Vec2 m = Vec2::Zero();
-  const Vec2 o = b.polygon.front();
-  for (std::size_t k = 0; k < b.polygon.size(); ++k)
-  {
-    const Vec2& p = b.polygon[k];
-    box.lower = box.lower.cwiseMin(p);
-    box.upper = box.upper.cwiseMax(p);
-    const Vec2 u = p - o, w = b.polygon[(k + 1) % b.polygon.size()] - o;
-    a2 += cross(u, w);
-    m += cross(u, w) * (u + w);
-  }
-  b.area = 0.5 * a2;
-  b.centre = a2 > 0.0 ? Vec2(o + m / (3.0 * a2)) : o;
-  b.width = box.extent().x();
-  b.height = box.extent().y();
+  b.measure_polygon();
   b.solid_area = solid;
   return b;
 }
