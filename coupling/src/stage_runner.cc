@@ -66,9 +66,9 @@ StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(eng
   mean_diameter_ = n > 0 ? sum / n : 0.0;
 }
 
-StageSample StageRunner::measure(int stage, const Vec2& log_stretch) const
+StageSample StageRunner::measure(int stage, const Vec2& log_stretch, BoundaryState& b) const
 {
-  const BoundaryState b = engine_.boundary_state();
+  b = engine_.boundary_state();
   const AssemblyStress s = engine_.assembly_stress();
   const DemDiagnostics d = engine_.diagnostics();
   StageSample x;
@@ -124,7 +124,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
   }
 
   Vec2 log_stretch = Vec2::Zero(); // integral of (L_xx, L_yy) dt over the stage
-  StageSample x = measure(index, log_stretch);
+  BoundaryState boundary;          // as measured with the last sample
+  StageSample x = measure(index, log_stretch, boundary);
   samples.push_back(x);
   if (on_sample)
     on_sample(x);
@@ -150,12 +151,11 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     Mat2 l = Mat2::Zero();
     // The servo's response time: kServoResponseTransits times the time a compression wave
     // needs to cross the sample, so that the interior follows what the boundary does.
-    const BoundaryState b = engine_.boundary_state();
     const double stiffness = affine_stiffness(scene_.dem.normal_stiffness, scene_.dem.thickness,
                                               x.coordination, x.void_ratio);
     const double wave_speed = std::sqrt(stiffness * (1.0 + std::max(x.void_ratio, 0.0)) / density);
-    const double response =
-        std::max(kServoResponseTransits * std::max(b.width, b.height) / wave_speed, dt_check);
+    const double response = std::max(
+        kServoResponseTransits * std::max(boundary.width, boundary.height) / wave_speed, dt_check);
     switch (st.type)
     {
     case StageType::isotropic_compaction:
@@ -185,7 +185,7 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
       ++r.breakage_rounds;
       r.breakage_seconds += round.wall_seconds;
     }
-    x = measure(index, log_stretch);
+    x = measure(index, log_stretch, boundary);
     samples.push_back(x);
     if (on_sample)
       on_sample(x);

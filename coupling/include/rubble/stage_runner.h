@@ -118,7 +118,8 @@ public:
                   const std::function<void(const StageSample&)>& on_sample = {});
 
 private:
-  StageSample measure(int stage, const Vec2& log_stretch) const;
+  /// The sample now; `boundary` receives the boundary state it was measured on.
+  StageSample measure(int stage, const Vec2& log_stretch, BoundaryState& boundary) const;
 
   DemEngine& engine_;
   const SceneDef& scene_;
