@@ -137,13 +137,19 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
   const double dt_check = kCheckInterval * engine_.time_step();
   // Breakage rounds (biaxial shear with a coupler).
   const bool breakage = coupler_ && st.type == StageType::biaxial_shear;
-  std::int64_t since_round = 0;
+  // The interval is the paper's percentage of the shear's DEM cycles, held as simulated
+  // time: the time step shrinks as fragments appear (dt ~ sqrt(m_min)), and a fixed number
+  // of cycles would then mean rounds ever closer in strain. At a constant time step the
+  // two are the same.
+  double since_round = 0.0; // s
+  int watch = 0;            // samples left to watch the last round's kinetic energy
   if (breakage)
   {
-    const double expected_cycles =
-        -std::log1p(-st.max_axial_strain) / (st.axial_strain_rate * engine_.time_step());
-    r.breakage_interval = Coupler::interval_cycles(scene_.effects.breakage->interval_percent,
-                                                   static_cast<std::int64_t>(expected_cycles));
+    const double shear_time = -std::log1p(-st.max_axial_strain) / st.axial_strain_rate;
+    r.breakage_interval_seconds = scene_.effects.breakage->interval_percent / 100.0 * shear_time;
+    r.breakage_interval =
+        Coupler::interval_cycles(scene_.effects.breakage->interval_percent,
+                                 static_cast<std::int64_t>(shear_time / engine_.time_step()));
   }
   while (engine_.diagnostics().cycles - first < st.max_cycles)
   {
@@ -177,15 +183,26 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     const int n = static_cast<int>(std::min<std::int64_t>(kCheckInterval, left));
     engine_.step(n);
     log_stretch += Vec2(l(0, 0), l(1, 1)) * (n * engine_.time_step());
-    since_round += n;
-    if (breakage && since_round >= r.breakage_interval)
+    since_round += n * engine_.time_step();
+    if (breakage && since_round >= r.breakage_interval_seconds * (1.0 - kRoundTimeSlack))
     {
-      since_round = 0;
-      const BreakageRound round = coupler_->round();
+      since_round = 0.0;
+      RoundLog log;
+      log.axial_strain = x.axial_strain;
+      log.kinetic_energy_before = x.kinetic_energy;
+      log.round = coupler_->round();
       ++r.breakage_rounds;
-      r.breakage_seconds += round.wall_seconds;
+      r.breakage_seconds += log.round.wall_seconds;
+      r.rounds.push_back(log);
+      watch = kKineticWatchChecks;
     }
     x = measure(index, log_stretch, boundary);
+    if (watch > 0)
+    {
+      --watch;
+      RoundLog& last = r.rounds.back();
+      last.kinetic_energy_after_max = std::max(last.kinetic_energy_after_max, x.kinetic_energy);
+    }
     samples.push_back(x);
     if (on_sample)
       on_sample(x);

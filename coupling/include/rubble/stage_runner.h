@@ -57,6 +57,18 @@ struct StageSample
   int n_broken = 0;               ///< breakage events so far in the run (breakage runs only)
 };
 
+/// One breakage round of a shear stage, as the driver saw it.
+struct RoundLog
+{
+  double axial_strain = 0.0;          ///< 1, of the stage, when the round ran
+  BreakageRound round;                ///< what the round did
+  double kinetic_energy_before = 0.0; ///< J, at the sample before the round
+  /// J, largest kinetic energy in the kKineticWatchChecks samples after the round: with
+  /// kinetic_energy_before, the spike a breakage event sets off (children overlapping their
+  /// neighbours would show here).
+  double kinetic_energy_after_max = 0.0;
+};
+
 /// How a stage ended.
 struct StageReport
 {
@@ -68,10 +80,18 @@ struct StageReport
   double sigma_1_end = 0.0, sigma_2_end = 0.0; ///< Pa
   /// Inertial number of the shear, I = rate * d_mean * sqrt(density / confining) (shear).
   double inertial_number = 0.0;
-  int breakage_rounds = 0;            ///< breakage rounds run in the stage
-  std::int64_t breakage_interval = 0; ///< DEM cycles between two rounds (0: none)
-  double breakage_seconds = 0.0;      ///< s, wall time of the rounds
+  int breakage_rounds = 0; ///< breakage rounds run in the stage
+  /// DEM cycles between two rounds at the time step of the shear's start (0: none)
+  std::int64_t breakage_interval = 0;
+  double breakage_interval_seconds = 0.0; ///< s, simulated time between two rounds
+  double breakage_seconds = 0.0;          ///< s, wall time of the rounds
+  std::vector<RoundLog> rounds;           ///< every breakage round of the stage, in order
 };
+
+/// Relative slack on the simulated time between breakage rounds (1). Reason: time is summed
+/// in steps of dt, so a round due after exactly k steps must not slip to k + 1 by rounding;
+/// 1e-9 is far above the summation error and far below one step of any interval.
+inline constexpr double kRoundTimeSlack = 1e-9;
 
 /// The servo's response time in wave transits of the sample (1). Reason: the interior of the
 /// sample follows the boundary after one transit; a servo faster than a few transits fights
@@ -100,6 +120,11 @@ inline constexpr double kHydrostaticMaxRate = 0.2;
 inline constexpr double kLateralRateFactor = 5.0;
 /// DEM cycles between two checks of a stage's target and two samples of the curves.
 inline constexpr int kCheckInterval = 25;
+/// Samples after a breakage round over which its kinetic-energy spike is watched (1).
+/// Reason: 4 x kCheckInterval = 100 cycles, several contact periods (a contact's period is
+/// 2 pi / time_step_safety ~ 30 cycles at the default safety), long enough for an overlap
+/// released by a split to turn into motion, and short enough not to mix in the next round.
+inline constexpr int kKineticWatchChecks = 4;
 
 class StageRunner
 {
@@ -110,7 +135,8 @@ public:
   StageRunner(DemEngine& engine, const SceneDef& scene);
 
   /// Breakage: during biaxial shear, a breakage round every interval_percent of the stage's
-  /// expected DEM cycles (-ln(1 - max strain) / (rate dt)). Without a coupler, none.
+  /// expected duration, -ln(1 - max strain) / rate (held in simulated time, so the rounds
+  /// stay evenly spaced in strain when the time step shrinks). Without a coupler, none.
   void set_coupler(Coupler* coupler) { coupler_ = coupler; }
 
   /// Runs stage `index` of the scene; appends its samples to `samples`.

@@ -148,7 +148,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   box_[i] = s.bounding_box();
   ++n_alive_;
   pairs_stale_ = true;
-  refresh_time_step();
+  dt_stale_ = true;
   return ParticleId{i, generation_[i]};
 }
 
@@ -196,7 +196,7 @@ void PolygonEngine::remove_particle(ParticleId id)
     local_vertices_.swap(local);
     world_vertices_.swap(world);
   }
-  refresh_time_step();
+  dt_stale_ = true;
 }
 
 bool PolygonEngine::alive(ParticleId id) const
@@ -204,10 +204,13 @@ bool PolygonEngine::alive(ParticleId id) const
   return id.index < alive_.size() && alive_[id.index] && generation_[id.index] == id.generation;
 }
 
-void PolygonEngine::refresh_time_step()
+void PolygonEngine::refresh_time_step() const
 {
+  if (!dt_stale_)
+    return;
   const double tc = critical_time_step();
   dt_ = tc > 0.0 ? def_.dem.time_step_safety * tc : 0.0;
+  dt_stale_ = false;
 }
 
 double PolygonEngine::critical_time_step() const
@@ -221,6 +224,7 @@ double PolygonEngine::critical_time_step() const
 
 double PolygonEngine::time_step() const
 {
+  refresh_time_step();
   return dt_;
 }
 
@@ -270,6 +274,7 @@ void PolygonEngine::step(int n_cycles)
     stress_accumulator_.setZero();
     stress_steps_ = 0;
   }
+  refresh_time_step();
   for (int k = 0; k < n_cycles; ++k)
   {
     update_world_geometry();

@@ -110,7 +110,8 @@ private:
   bool moved_beyond_skin() const;
   void compute_contact_forces();
   void integrate();
-  void refresh_time_step();
+  /// Recomputes dt_ from the smallest free mass if particles were added or removed since.
+  void refresh_time_step() const;
   PolygonView world_view(std::uint32_t i) const;
   void update_ring();
   void drive_walls();
@@ -119,7 +120,9 @@ private:
 
   PolygonEngineDef def_;
   double friction_ = 0.0; ///< mu, 0 without [effects.friction]
-  double dt_ = 0.0;
+  // The time step, refreshed lazily: adding N particles one by one must not cost O(N^2).
+  mutable double dt_ = 0.0;
+  mutable bool dt_stale_ = true;
 
   // Per slot (data-oriented arrays; a free slot has alive_ == 0).
   std::vector<std::uint32_t> generation_;
