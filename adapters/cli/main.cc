@@ -1,7 +1,7 @@
 /// The `rubble` command line.
 ///
 ///   rubble check SCENE [--set key.path=value]...
-///   rubble run SCENE --out DIR [--set key.path=value]...
+///   rubble run SCENE --out DIR [--set key.path=value]... [--threads N]
 ///   rubble help [scene]
 ///   rubble --version
 ///
@@ -17,6 +17,7 @@
 #include "rubble/simulation.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -27,7 +28,7 @@ const char* kUsage = R"(rubble - breakage of angular rock particles in 2D (DEM +
 
 usage:
   rubble check SCENE [--set key.path=value]...      validate a scene, write nothing
-  rubble run SCENE --out DIR [--set key.path=value]...
+  rubble run SCENE --out DIR [--set key.path=value]... [--threads N]
                                                     run a scene, results into DIR
   rubble help [scene]                               this text, or every scene key
   rubble --version                                  versions of rubble and its backends
@@ -35,6 +36,8 @@ usage:
 --set overrides any scene key, e.g. --set dem.engine=box2d, --set seed=7,
       --set stage[2].confining_pressure_mpa=2 (arrays count from 0). The value is TOML;
       a bare word is a string.
+--threads N: worker threads of the breakage rounds (default: all cores). The results
+      do not depend on it.
 Exit status: 0 success, 2 bad input, 1 internal error.
 )";
 
@@ -45,6 +48,7 @@ struct Options
   std::string out;
   std::vector<std::string> overrides;
   std::string topic;
+  int threads = 0; ///< 0: all hardware threads
 };
 
 Options parse(int argc, char** argv)
@@ -72,6 +76,16 @@ Options parse(int argc, char** argv)
       o.out = value("--out");
     else if (a.rfind("--out=", 0) == 0)
       o.out = a.substr(6);
+    else if (a == "--threads")
+    {
+      const std::string v = value("--threads");
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || n < 1 || n > 1024)
+        throw Error("--threads must be a whole number from 1 to 1024, not '" + v + "'",
+                    "write --threads 2, or leave it out to use every core", "rubble " + o.command);
+      o.threads = static_cast<int>(n);
+    }
     else if (!a.empty() && a[0] == '-')
       throw Error("unknown option '" + a + "'", "see `rubble help`", "rubble " + o.command);
     else if (o.command == "help" && o.topic.empty())
@@ -116,7 +130,7 @@ int run(const Options& o)
   rubble::require(!o.out.empty(), "no output folder given", "add --out DIR", "rubble run");
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   const rubble::BackendRegistry registry = builtin_backends();
-  rubble::Simulation simulation(scene, registry);
+  rubble::Simulation simulation(scene, registry, o.threads);
   simulation.check();
 
   // Everything is written to a staging folder and moved into --out only at the end.

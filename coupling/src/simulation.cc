@@ -9,8 +9,8 @@
 namespace rubble
 {
 
-Simulation::Simulation(SceneDef scene, const BackendRegistry& registry)
-    : scene_(std::move(scene)), registry_(registry)
+Simulation::Simulation(SceneDef scene, const BackendRegistry& registry, int threads)
+    : scene_(std::move(scene)), registry_(registry), threads_(threads)
 {
 }
 
@@ -101,7 +101,7 @@ RunReport Simulation::run(const ProgressFn& progress)
     std::unique_ptr<Coupler> coupler;
     if (crack)
     {
-      coupler = std::make_unique<Coupler>(*dem, *crack, scene_);
+      coupler = std::make_unique<Coupler>(*dem, *crack, scene_, threads_);
       runner.set_coupler(coupler.get());
     }
     for (std::size_t k = 0; k < scene_.stages.size(); ++k)

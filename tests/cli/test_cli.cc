@@ -146,6 +146,9 @@ TEST(Cli, HelpAndBadCommands)
   EXPECT_NE(help.output.find("[dem]"), std::string::npos);
   EXPECT_EQ(rubble("frobnicate").status, 2);
   EXPECT_EQ(rubble("run " + kQuickstart).status, 2); // no --out
+  const Result threads = rubble("run " + kQuickstart + " --out /tmp/never --threads two");
+  EXPECT_EQ(threads.status, 2);
+  EXPECT_NE(threads.output.find("--threads must be a whole number"), std::string::npos);
   const Result missing = rubble("check /nonexistent/scene.toml");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.output.find("cannot open"), std::string::npos);

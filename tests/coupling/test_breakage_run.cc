@@ -55,3 +55,31 @@ TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
   EXPECT_EQ(r.samples.back().n_broken, r.breakage.broken);
   EXPECT_EQ(r.samples.back().n_particles, static_cast<int>(r.final_shapes.size()));
 }
+
+TEST(BreakageRun, OneAndTwoThreadsGiveIdenticalRuns)
+{
+  // The breakage rounds analyse particles in parallel; the coupler gathers results by
+  // particle and applies events in id order, so the whole run must not depend on the number
+  // of threads: same events, same curves, same final polygons, bit for bit.
+  const std::string file =
+      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_breakage.toml";
+  const SceneDef scene = io::read_scene_file(file, {});
+  BackendRegistry registry;
+  dem::register_engines(registry);
+  fem::register_solvers(registry);
+  const RunReport one = Simulation(scene, registry, 1).run();
+  const RunReport two = Simulation(scene, registry, 2).run();
+
+  ASSERT_GT(one.breakage.broken, 0) << "the comparison needs breakage to happen";
+  EXPECT_EQ(one.breakage.broken, two.breakage.broken);
+  EXPECT_EQ(one.n_cracked, two.n_cracked);
+  ASSERT_EQ(one.samples.size(), two.samples.size());
+  for (std::size_t k = 0; k < one.samples.size(); ++k)
+  {
+    ASSERT_EQ(one.samples[k].sigma_1, two.samples[k].sigma_1) << "sample " << k;
+    ASSERT_EQ(one.samples[k].n_broken, two.samples[k].n_broken) << "sample " << k;
+  }
+  ASSERT_EQ(one.final_shapes.size(), two.final_shapes.size());
+  for (std::size_t k = 0; k < one.final_shapes.size(); ++k)
+    ASSERT_EQ(one.final_shapes[k].vertices(), two.final_shapes[k].vertices()) << "particle " << k;
+}

@@ -6,6 +6,7 @@
 #include "rubble/error.h"
 #include "rubble/geometry/overlap.h"
 #include "rubble/geometry/particle_generator.h"
+#include "rubble/geometry/split.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -339,4 +340,43 @@ TEST(PolygonEngine, RubberRingMovesWithTheVelocityGradient)
       EXPECT_FALSE(x.on_boundary);
       EXPECT_NEAR(x.position.norm(), 0.0, 1e-12);
     }
+}
+
+TEST(PolygonEngine, BreakageConservesMomentumAndKineticEnergy)
+{
+  // Children inherit the parent's rigid-body velocity field v + w x r. Then their linear
+  // momentum sums to the parent's (sum m_c v_c = m v, since sum m_c r_c = 0), and so does
+  // their kinetic energy (parallel axes: sum (I_c + m_c r_c^2) = I). No spike can come from
+  // the split itself; only from contacts, which the pieces of a parent share exactly.
+  PolygonEngine e(plain());
+  std::vector<Vec2> hexagon;
+  for (int k = 0; k < 6; ++k)
+    hexagon.emplace_back(0.3 + 0.05 * std::cos(k * kPi / 3), -0.2 + 0.04 * std::sin(k * kPi / 3));
+  const ConvexPolygon parent(hexagon);
+  const ParticleId p = e.add_particle({parent, 0, {0.7, -0.4}, 3.0});
+  const double before = e.diagnostics().kinetic_energy;
+
+  const SplitResult cut =
+      split(parent, parent.centroid() + Vec2(0.011, -0.3), parent.centroid() + Vec2(-0.004, 0.3));
+  ASSERT_EQ(cut.status, SplitStatus::split);
+  std::vector<ParticleId> children;
+  e.apply_breakage({{p, *cut.left, *cut.right}}, children);
+  ASSERT_EQ(children.size(), 2u);
+  EXPECT_FALSE(e.alive(p));
+
+  // Reason: the pieces' areas add up to the parent's to 1e-12 (rubble::split), and the
+  // velocities are evaluated once: the sums agree to a few ulps of that.
+  constexpr double kConservation = 1e-11;
+  EXPECT_NEAR(e.diagnostics().kinetic_energy, before, kConservation * before);
+  std::vector<ParticleState> s;
+  e.particle_states(s);
+  ASSERT_EQ(s.size(), 2u);
+  Vec2 momentum = Vec2::Zero();
+  for (const ParticleState& c : s)
+  {
+    momentum += e.shape(c.id).area() * c.velocity; // mass ~ area: one material, one thickness
+    EXPECT_DOUBLE_EQ(c.angular_velocity, 3.0);
+  }
+  EXPECT_NEAR((momentum - parent.area() * Vec2(0.7, -0.4)).norm(), 0.0,
+              kConservation * parent.area());
 }

@@ -67,7 +67,9 @@ struct RunReport
 class Simulation
 {
 public:
-  Simulation(SceneDef scene, const BackendRegistry& registry);
+  /// @param threads worker threads of the breakage rounds; 0: all hardware threads. The
+  ///        results do not depend on it (the coupler orders its events by particle id).
+  Simulation(SceneDef scene, const BackendRegistry& registry, int threads = 0);
 
   /// Throws rubble::Error if a backend the scene needs is not available.
   void check() const;
@@ -81,6 +83,7 @@ private:
 
   SceneDef scene_;
   const BackendRegistry& registry_;
+  int threads_ = 0;
 };
 
 } // namespace rubble
