@@ -74,6 +74,7 @@ TEST(PolygonEngine, TwoParticleContactMatchesTheHandCalculation)
     EXPECT_NEAR(l.force.y(), 0.0, kForceTolerance * expected);
     EXPECT_NEAR(l.point.x(), 0.099, 1e-12);
     EXPECT_NEAR(l.point.y(), 0.05, 1e-12);
+    EXPECT_NEAR(l.length, 0.1, 1e-12) << "the contact length is the chord, the full face";
   }
   (void)a;
 }

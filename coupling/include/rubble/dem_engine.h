@@ -60,6 +60,9 @@ struct ContactLoad
   ParticleId partner;   ///< the other particle, or kWallPartner
   Vec2 point{0.0, 0.0}; ///< m, world coordinates
   Vec2 force{0.0, 0.0}; ///< N, world frame, on `particle`
+  /// m, the length of the contact: for overlapping polygons the chord between the two points
+  /// where their boundaries cross; 0 for a point contact or an engine that does not know.
+  double length = 0.0;
 };
 
 /// Replace `parent` by two particles (a crack reached its boundary).

@@ -483,6 +483,7 @@ void PolygonEngine::compute_contact_forces()
       const Vec2 chord = overlap_.chord_b - overlap_.chord_a;
       const double length = chord.norm();
       c.normal = perp(chord) / length;
+      c.length = length;
       depth = overlap_.area / length;
     }
     else
@@ -598,8 +599,8 @@ void PolygonEngine::contact_loads(std::vector<ContactLoad>& out) const
     const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
     const ParticleId a{i, generation_[i]}, b{j, generation_[j]};
     const Vec2 f = c.normal_force * c.normal + c.tangential_force;
-    out.push_back({a, b, c.point, -f});
-    out.push_back({b, a, c.point, f});
+    out.push_back({a, b, c.point, -f, c.length});
+    out.push_back({b, a, c.point, f, c.length});
   }
   std::stable_sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
                    [](const ContactLoad& x, const ContactLoad& y)

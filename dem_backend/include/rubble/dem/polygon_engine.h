@@ -101,6 +101,7 @@ private:
     Vec2 point{0.0, 0.0};            ///< m
     double normal_force = 0.0;       ///< N, >= 0
     double area = 0.0;               ///< m^2, overlap
+    double length = 0.0;             ///< m, contact chord (0 without one)
     bool touching = false;           ///< overlap > 0 this step
   };
 
