@@ -176,6 +176,9 @@ BreakageRound Coupler::round()
     const Job& j = jobs_[k];
     r.solves += res.n_solves;
     r.enrichments_removed += res.n_enrichments_removed;
+    r.started_tensile += res.start == CrackStart::tensile ? 1 : 0;
+    r.started_shear += res.start == CrackStart::shear ? 1 : 0;
+    r.growth_steps += res.n_growth_steps;
     if (res.outcome == CrackOutcome::no_crack)
       continue;
     if (res.outcome == CrackOutcome::stopped)
@@ -213,6 +216,9 @@ BreakageRound Coupler::round()
   ++totals_.rounds;
   totals_.broken += r.broken;
   totals_.rejected_slivers += r.rejected_slivers;
+  totals_.started_tensile += r.started_tensile;
+  totals_.started_shear += r.started_shear;
+  totals_.growth_steps += r.growth_steps;
   totals_.wall_seconds += r.wall_seconds;
   return r;
 }

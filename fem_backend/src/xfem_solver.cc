@@ -208,6 +208,7 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
       return detail;
     }
     const ElementResult& e = el[worst];
+    result.start = e.safety.mode == FailureMode::tensile ? CrackStart::tensile : CrackStart::shear;
     const Vec2 d = crack_direction(hb, e.principal, e.safety.mode, Vec2(1.0, 0.0));
     const int c = static_cast<int>(worst);
     path = {model->exit_point(c, e.centroid, -d), model->exit_point(c, e.centroid, d)};
@@ -268,6 +269,7 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
     model->solve(input.loads);
     ++result.n_solves;
     ++detail.n_growth_steps;
+    ++result.n_growth_steps;
     changed = true;
   }
 

@@ -44,6 +44,9 @@ struct BreakageRound
   int rejected_slivers = 0; ///< splits not made: a piece below the fragment threshold
   int solves = 0;           ///< linear solves of the crack solver
   int enrichments_removed = 0;
+  int started_tensile = 0;   ///< new cracks whose first element failed in tension
+  int started_shear = 0;     ///< new cracks whose first element failed in shear
+  int growth_steps = 0;      ///< elements grown by, over all analyses of the round
   double wall_seconds = 0.0; ///< s
 };
 
@@ -53,6 +56,9 @@ struct BreakageTotals
   int rounds = 0;
   int broken = 0; ///< breakage events applied
   int rejected_slivers = 0;
+  int started_tensile = 0;   ///< cracks started in tension (Eq. 14)
+  int started_shear = 0;     ///< cracks started in shear (Eq. 15)
+  int growth_steps = 0;      ///< elements grown by, in all analyses
   double wall_seconds = 0.0; ///< s, in rounds
 };
 

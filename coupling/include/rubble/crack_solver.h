@@ -54,6 +54,14 @@ struct CrackAnalysisInput
   const CrackHistory* history = nullptr;
 };
 
+/// How a new crack started (the failure mode of its first element, paper §3.3.1).
+enum class CrackStart
+{
+  none,    ///< no new crack in this analysis (none, or an old one grew)
+  tensile, ///< Eq. (14) governed: the crack is perpendicular to sigma_3
+  shear    ///< Eq. (15) governed: the crack is at the shear angle to sigma_1
+};
+
 struct CrackResult
 {
   CrackOutcome outcome = CrackOutcome::no_crack;
@@ -62,6 +70,8 @@ struct CrackResult
   std::optional<ConvexPolygon> piece_b; ///< body frame, when broken
   int n_solves = 0;                     ///< linear solves done
   int n_enrichments_removed = 0;        ///< enriched DoFs dropped for tiny support
+  CrackStart start = CrackStart::none;  ///< a crack started here, and how (none: fem_line)
+  int n_growth_steps = 0;               ///< elements the crack grew by after its start
 };
 
 class CrackSolver
