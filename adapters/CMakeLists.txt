@@ -5,6 +5,7 @@ add_library(rubble_adapters
   src/result_writer.cc
   src/staged_output.cc
   src/hdf5_writer.cc
+  src/specimen_writer.cc
 )
 target_include_directories(rubble_adapters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_adapters

@@ -10,6 +10,7 @@ add_library(rubble_core
   src/particle_set.cc
   src/backend_registry.cc
   src/dem_engine.cc
+  src/crack_solver.cc
   src/pile_measures.cc
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -22,6 +23,7 @@ add_library(rubble_coupling
   src/simulation.cc
   src/stage_runner.cc
   src/coupler.cc
+  src/specimen.cc
 )
 find_package(Threads REQUIRED)
 target_include_directories(rubble_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

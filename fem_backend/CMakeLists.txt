@@ -8,6 +8,7 @@ add_library(rubble_fem
   src/xfem_model.cc
   src/xfem_solver.cc
   src/fem_line_solver.cc
+  src/crack_fields.cc
 )
 target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # deal_ii_setup_target uses the plain target_link_libraries signature, so we do too.

@@ -26,6 +26,7 @@ add_subdirectory(box2d)
 add_subdirectory(scene)
 add_subdirectory(cli)
 add_subdirectory(fem)
+add_subdirectory(specimen)
 
 if(RUBBLE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

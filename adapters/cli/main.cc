@@ -13,6 +13,7 @@
 #include "rubble/io/progress.h"
 #include "rubble/io/result_writer.h"
 #include "rubble/io/scene_reader.h"
+#include "rubble/io/specimen_writer.h"
 #include "rubble/io/staged_output.h"
 #include "rubble/simulation.h"
 
@@ -125,6 +126,16 @@ int run(const Options& o)
   const rubble::RunReport report =
       simulation.run([&](const std::string& stage, double f) { bar.update(stage, f); });
   bar.finish();
+  if (report.specimen)
+  {
+    rubble::io::write_specimen_results(scene, report, {o.scene, o.overrides}, out);
+    out.commit();
+    const rubble::SpecimenReport& s = *report.specimen;
+    std::printf("rubble: specimen %s at %.3g kN (first crack %.3g kN), %.2f s; results in %s\n",
+                s.broken ? "broken" : "not broken", s.failure_load * 1e-3,
+                s.first_crack_load * 1e-3, report.wall_seconds, o.out.c_str());
+    return 0;
+  }
   rubble::io::write_results(scene, report, {o.scene, o.overrides}, out);
   out.commit();
   std::printf("rubble: %zu particles, %.2f s; results in %s\n", report.particles.shapes.size(),

@@ -42,11 +42,20 @@ void attribute(hid_t group, const char* name, double value)
   H5Sclose(space);
 }
 
-std::string frame_name(std::size_t k)
+std::string frame_name(std::size_t k, const char* prefix = "frame")
 {
-  char b[32];
-  std::snprintf(b, sizeof b, "frame_%03zu", k);
+  char b[48];
+  std::snprintf(b, sizeof b, "%s_%03zu", prefix, k);
   return b;
+}
+
+/// An XDMF attribute that refers to a dataset of `h` (the group path with its trailing '/').
+void xdmf_attribute(std::ostream& x, const std::string& h, const char* name, const char* centre,
+                    std::size_t n)
+{
+  x << "<Attribute Name=\"" << name << "\" Center=\"" << centre << "\"><DataItem Dimensions=\"" << n
+    << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h << name
+    << "</DataItem></Attribute>\n";
 }
 } // namespace
 
@@ -133,6 +142,118 @@ void write_hdf5_results(const RunReport& report, const std::string& h5_path,
       << "<Attribute Name=\"normal_force_kn\" Center=\"Cell\"><DataItem Dimensions=\"" << ne
       << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h
       << "normal_force_kn</DataItem></Attribute>\n</Grid>\n</Grid>\n";
+  }
+  x << "</Grid>\n</Domain>\n</Xdmf>\n";
+  check(H5Fclose(file), "the file");
+}
+
+void write_hdf5_specimen(const SpecimenReport& report, const std::string& h5_path,
+                         const std::string& h5_name, const std::string& xdmf_path)
+{
+  const hid_t file = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0)
+    throw Error("cannot create '" + h5_path + "'", "check that --out is writable", kWhere);
+  std::ofstream x(xdmf_path);
+  if (!x)
+    throw Error("cannot create '" + xdmf_path + "'", "check that --out is writable", kWhere);
+  if (report.steps.empty())
+  {
+    check(H5Fclose(file), "the file");
+    x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain/>\n</Xdmf>\n";
+    return;
+  }
+  // The mesh is the same at every step.
+  const CrackFields& mesh = report.steps.front().fields;
+  std::vector<double> nodes;
+  for (const Vec2& p : mesh.nodes)
+  {
+    nodes.push_back(p.x());
+    nodes.push_back(p.y());
+  }
+  std::vector<long long> topology;
+  for (const auto& c : mesh.cells)
+  {
+    topology.push_back(3); // XDMF polygon
+    topology.push_back(static_cast<long long>(c.size()));
+    for (unsigned n : c)
+      topology.push_back(n);
+  }
+  const hsize_t nn = mesh.nodes.size(), nc = mesh.cells.size();
+  {
+    const hid_t g = H5Gcreate2(file, "mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    write(g, "nodes", H5T_NATIVE_DOUBLE, nodes, nn, 2);
+    write(g, "topology", H5T_NATIVE_LLONG, topology, topology.size(), 1);
+    H5Gclose(g);
+  }
+  const std::string m = h5_name + ":/mesh/";
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
+    << "<Grid Name=\"specimen\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t k = 0; k < report.steps.size(); ++k)
+  {
+    const SpecimenStep& st = report.steps[k];
+    const CrackFields& f = st.fields;
+    const std::string name = frame_name(k, "step");
+    const hid_t g = H5Gcreate2(file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    attribute(g, "load_kn", st.load * 1e-3);
+    attribute(g, "cracked", st.fields_cracked ? 1.0 : 0.0);
+    std::vector<double> sxx, syy, sxy, s3, sf, mode, cut, enriched(nn, 0.0), points;
+    for (std::size_t c = 0; c < f.cell_stress.size(); ++c)
+    {
+      sxx.push_back(f.cell_stress[c].x() * 1e-6);
+      syy.push_back(f.cell_stress[c].y() * 1e-6);
+      sxy.push_back(f.cell_stress[c].z() * 1e-6);
+      s3.push_back(f.cell_sigma_3[c] * 1e-6);
+      sf.push_back(f.cell_safety[c]);
+      mode.push_back(f.cell_mode[c]);
+      cut.push_back(f.cell_cut[c]);
+    }
+    for (unsigned n : f.enriched_nodes)
+      enriched[n] = 1.0;
+    std::vector<long long> lines;
+    for (std::size_t i = 0; i < st.crack.size(); ++i)
+    {
+      points.push_back(st.crack[i].x());
+      points.push_back(st.crack[i].y());
+      if (i > 0)
+      {
+        lines.push_back(static_cast<long long>(i - 1));
+        lines.push_back(static_cast<long long>(i));
+      }
+    }
+    const std::vector<std::pair<const char*, const std::vector<double>*>> cell_data{
+        {"sxx_mpa", &sxx},      {"syy_mpa", &syy},       {"sxy_mpa", &sxy}, {"sigma_3_mpa", &s3},
+        {"safety_factor", &sf}, {"failure_mode", &mode}, {"cut", &cut}};
+    for (const auto& [n, v] : cell_data)
+      write(g, n, H5T_NATIVE_DOUBLE, *v, nc, 1);
+    write(g, "enriched", H5T_NATIVE_DOUBLE, enriched, nn, 1);
+    const hsize_t np = st.crack.size(), nl = lines.size() / 2;
+    write(g, "crack_points", H5T_NATIVE_DOUBLE, points, np, 2);
+    write(g, "crack_lines", H5T_NATIVE_LLONG, lines, nl, 2);
+    H5Gclose(g);
+
+    const std::string h = h5_name + ":/" + name + "/";
+    x << "<Grid Name=\"" << name << "\" GridType=\"Tree\">\n"
+      << "<Time Value=\"" << st.load * 1e-3 << "\"/>\n"
+      << "<Grid Name=\"mesh\" GridType=\"Uniform\">\n"
+      << "<Topology TopologyType=\"Mixed\" NumberOfElements=\"" << nc << "\">\n"
+      << "<DataItem Dimensions=\"" << topology.size()
+      << "\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << m << "topology</DataItem>\n"
+      << "</Topology>\n<Geometry GeometryType=\"XY\">\n<DataItem Dimensions=\"" << nn
+      << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << m
+      << "nodes</DataItem>\n</Geometry>\n";
+    for (const auto& [n, v] : cell_data)
+      xdmf_attribute(x, h, n, "Cell", nc);
+    xdmf_attribute(x, h, "enriched", "Node", nn);
+    x << "</Grid>\n";
+    if (nl > 0)
+      x << "<Grid Name=\"crack\" GridType=\"Uniform\">\n"
+        << "<Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nl
+        << "\">\n<DataItem Dimensions=\"" << nl << " 2\" NumberType=\"Int\" Precision=\"8\" "
+        << "Format=\"HDF\">" << h << "crack_lines</DataItem>\n</Topology>\n"
+        << "<Geometry GeometryType=\"XY\">\n<DataItem Dimensions=\"" << np
+        << " 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h
+        << "crack_points</DataItem>\n</Geometry>\n</Grid>\n";
+    x << "</Grid>\n";
   }
   x << "</Grid>\n</Domain>\n</Xdmf>\n";
   check(H5Fclose(file), "the file");

@@ -37,6 +37,8 @@ constexpr Unit kKgPerM3{"kg/m^3", 1.0};
 constexpr Unit kNPerM{"N/m", 1.0};
 constexpr Unit kPerSecond{"1/s", 1.0};
 constexpr Unit kMPerS2{"m/s^2", 1.0};
+constexpr Unit kKilonewton{"kN", 1e3};
+constexpr Unit kDegree{"deg", 3.14159265358979323846 / 180.0};
 
 struct Range
 {
@@ -834,6 +836,75 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
       });
 
   r.table(
+      "specimen",
+      [&](Reader& p)
+      {
+        p.section("A rock-specimen test run by the crack solver alone, without DEM (the paper's "
+                  "§3.4): the load P grows by load_step_kn until the specimen breaks or "
+                  "max_load_kn is reached. The specimen is centred at [0, 0], y is the loading "
+                  "axis. Uses [crack] (solver, mesh, element, target_elements, support, plane). "
+                  "Without this table the scene is a DEM run.");
+        SpecimenDef d;
+        static const std::vector<std::pair<std::string, SpecimenTest>> tests{
+            {"brazilian", SpecimenTest::brazilian},
+            {"triaxial", SpecimenTest::triaxial},
+            {"uniaxial", SpecimenTest::uniaxial},
+            {"simple_shear", SpecimenTest::simple_shear}};
+        p.choice("test", d.test, tests,
+                 "brazilian: ASTM D3967 disk, diametral load; triaxial: confining pressure on "
+                 "the sides, then axial load; uniaxial: axial load (with an optional flaw); "
+                 "simple_shear: shear on top and bottom faces",
+                 true);
+        std::string test;
+        for (const auto& [n, t] : tests)
+          if (t == d.test)
+            test = n;
+        p.text("material", d.material, "the specimen's material (a [[material]] name)");
+        p.real("thickness_mm", d.thickness, kMillimetre, positive(),
+               "out-of-plane thickness t (ASTM D3967: t / D = 0.5)");
+        p.real("load_step_kn", d.load_step, kKilonewton, positive(),
+               "increment of the load P (brazilian: the diametral force; triaxial: the axial "
+               "force above the confinement; uniaxial: the axial force; simple_shear: the shear "
+               "force on each face); BTS resolution = 2 load_step / (pi D t)");
+        p.real("max_load_kn", d.max_load, kKilonewton, positive(),
+               "the run stops at this load if the specimen has not broken");
+        p.only_for({"brazilian"}, test);
+        p.real("diameter_mm", d.diameter, kMillimetre, positive(),
+               "diameter of the disk (circumscribed by the polygon)");
+        p.integer("disk_sides", d.disk_sides, closed(3, 1000),
+                  "sides of the regular polygon that models the disk (the paper: 20)");
+        double rotation = d.disk_rotation;
+        p.real("disk_rotation_deg", rotation, kDegree, any(),
+               "turn of the polygon: 0 puts a vertex on the loaded diameter, 180 / disk_sides "
+               "the middle of a side");
+        d.disk_rotation = rotation;
+        p.real("contact_arc_deg", d.contact_arc, kDegree, half_open(0.0, 180.0),
+               "arc of contact of each loading jaw: each diametral force is spread uniformly "
+               "over the boundary length arc x D / 2 centred on the loaded diameter; 0: point "
+               "loads. ISRM's curved jaws (radius 1.5 R, allowed by ASTM D3967) touch about "
+               "10 degrees at failure");
+        p.only_for({"triaxial", "uniaxial", "simple_shear"}, test);
+        p.real("width_mm", d.width, kMillimetre, positive(),
+               "specimen width (along x; triaxial: the diameter, ASTM D7012)");
+        p.real("height_mm", d.height, kMillimetre, positive(),
+               "specimen height (along y, the loading axis; ASTM D7012: 2 x width)");
+        p.only_for({"triaxial"}, test);
+        p.real("confining_pressure_mpa", d.confining_pressure, kMPa, non_negative(),
+               "lateral pressure on both sides (and on the ends), held while P grows");
+        p.only_for({"simple_shear"}, test);
+        p.real("normal_stress_mpa", d.normal_stress, kMPa, non_negative(),
+               "compressive normal stress on the top and bottom faces");
+        p.only_for({}, "");
+        p.points("flaw_mm", d.flaw, kMillimetre,
+                 "a pre-existing crack, as a polyline inside the specimen; the crack history "
+                 "it starts from (default: none, intact)");
+        p.points("probes_mm", d.probes, kMillimetre,
+                 "points where the stress tensor is written to summary.json at every load step, "
+                 "for the uncracked and the cracked specimen (default: none)");
+        s.specimen = d;
+      });
+
+  r.table(
       "effects",
       [&](Reader& e)
       {
@@ -942,6 +1013,21 @@ void check_scene(const Context& ctx, const SceneDef& s)
                 "add [[particles.polygon]] tables with vertices_m",
                 ctx.location_of("particles.source"));
 
+  if (s.specimen)
+  {
+    if (s.material_index(s.specimen->material) < 0)
+      throw Error("specimen.material '" + s.specimen->material + "' is not a defined material",
+                  "define it with [[material]] name = \"" + s.specimen->material +
+                      "\", or use one of the defined names",
+                  ctx.location_of("specimen.material"));
+    if (!s.stages.empty() || s.effects.breakage)
+      throw Error("a specimen scene has no DEM: it cannot have loading stages or breakage",
+                  "remove the [[stage]] tables and [effects.breakage], or the [specimen] table",
+                  ctx.location_of("specimen.test"));
+    if (s.specimen->max_load < s.specimen->load_step)
+      throw Error("specimen.max_load_kn is smaller than specimen.load_step_kn",
+                  "make max_load_kn >= load_step_kn", ctx.location_of("specimen.max_load_kn"));
+  }
   if (!s.stages.empty() && s.boundary.type == BoundaryType::none)
     throw Error("the scene has loading stages but no boundary to apply them",
                 "add [boundary] with type = \"rubber_ring\" or \"servo_walls\"",

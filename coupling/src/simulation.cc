@@ -74,6 +74,15 @@ RunReport Simulation::run(const ProgressFn& progress)
   check();
   const auto start = std::chrono::steady_clock::now();
   RunReport report;
+  if (scene_.specimen)
+  {
+    std::unique_ptr<CrackSolver> solver = registry_.make_crack_solver(scene_);
+    report.crack_solver_built = true;
+    report.specimen = run_specimen(scene_, *solver, progress);
+    report.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  }
   if (progress)
     progress("generating particles", 0.0);
   report.particles = build_particle_set(scene_);

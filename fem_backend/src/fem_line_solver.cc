@@ -85,4 +85,15 @@ CrackResult FemLineSolver::analyse(const CrackAnalysisInput& input)
   return result;
 }
 
+CrackFields FemLineSolver::fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes)
+{
+  require(input.shape && input.material && input.history,
+          "crack analysis input needs a shape, a material and a history", "",
+          "FemLineSolver::fields");
+  XfemModel model(*input.shape, *input.material, input.thickness, def_);
+  model.set_crack(input.history->path);
+  model.solve(input.loads);
+  return collect_fields(model, probes);
+}
+
 } // namespace rubble::fem

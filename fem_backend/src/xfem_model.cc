@@ -52,6 +52,11 @@ constexpr double kCutAreaTolerance = 1e-9;
 /// 1e-6 is far above that and far below any real crossing.
 constexpr double kMinChord = 1e-6;
 
+/// Gauss points per boundary face piece of a spread load. Reason: the traction is uniform and
+/// the shape functions along a straight face are linear (Q1) or quadratic (Q2): 2 points
+/// integrate up to cubics exactly.
+constexpr unsigned kLoadGauss = 2;
+
 /// Local DoFs of the enriched Q1 element: 4 nodes x (2 standard + 2 enriched).
 constexpr unsigned kMaxLocalDofs = 16;
 
@@ -915,7 +920,73 @@ struct XfemModel::Impl
   // ---------------------------------------------------------------------------------------
   // Solve
   // ---------------------------------------------------------------------------------------
-  void add_point_load(const PointLoad& load)
+  // --- loads (point and spread) ---------------------------------------------------------
+  /// Per boundary face: the polygon edge it lies on and the arclength of its two ends along
+  /// the polygon's perimeter (counter-clockwise from vertex 0). Built on first use.
+  struct FaceArc
+  {
+    double s0 = 0.0, s1 = 0.0; // m, at p0 and p1
+  };
+  std::vector<FaceArc> face_arcs;
+  double perimeter = 0.0;
+
+  void build_face_arcs()
+  {
+    const auto& v = shape.vertices();
+    std::vector<double> cum(v.size() + 1, 0.0);
+    for (std::size_t k = 0; k < v.size(); ++k)
+      cum[k + 1] = cum[k] + (v[(k + 1) % v.size()] - v[k]).norm();
+    perimeter = cum.back();
+    face_arcs.clear();
+    for (const BoundaryFace& bf : boundary_faces)
+    {
+      // Every polygon vertex is a mesh node, so a face lies on one edge: the one nearest
+      // to its midpoint.
+      const Vec2 mid = 0.5 * (bf.p0 + bf.p1);
+      std::size_t edge = 0;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < v.size(); ++k)
+      {
+        const double d = distance_to_segment(mid, v[k], v[(k + 1) % v.size()]);
+        if (d < best)
+        {
+          best = d;
+          edge = k;
+        }
+      }
+      face_arcs.push_back(
+          {cum[edge] + (bf.p0 - v[edge]).norm(), cum[edge] + (bf.p1 - v[edge]).norm()});
+    }
+  }
+
+  /// Adds the consistent nodal forces of `force` (N) applied at parameter `s` in [0, 1] of
+  /// boundary face `face` (f_i = N_i(x) force), and its resultant to F and M.
+  void add_face_force(std::size_t face, double s, const Vec2& force, Vec2& F, double& M)
+  {
+    const BoundaryFace& bf = boundary_faces[face];
+    const Vec2 uref = bf.u0 + s * (bf.u1 - bf.u0);
+    const Vec2 x = bf.p0 + s * (bf.p1 - bf.p0);
+    const unsigned c = bf.cell;
+    const unsigned f = cell_it[c]->active_fe_index();
+    const CellCrack& cc = crack_cells[c];
+    const int H =
+        cc.state == CellCrack::cut ? (cross(cc.b - cc.a, x - cc.a) >= 0.0 ? 1 : -1) : cc.side;
+    const d2::Point<2> up(uref.x(), uref.y());
+    for (unsigned i = cell_dof_offset[c], li = 0; i < cell_dof_offset[c + 1]; ++i, ++li)
+    {
+      const int comp = local_comp[f][li], k = local_k[f][li];
+      const double phi = factor(c, comp, k, H) * fe_scalar.shape_value(k, up);
+      rhs_full(cell_dofs[i]) += phi * force[comp % 2];
+    }
+    F += force;
+    M += cross(x - centroid, force);
+  }
+
+  /// A point load at the nearest boundary point, or (length > 0) a uniform traction
+  /// force / length along the boundary over `length` centred there, wrapping around polygon
+  /// vertices: per boundary face piece, kLoadGauss Gauss points (a piece crossed by the crack
+  /// is split there, so that each side gets its exact share). F, M: the applied resultant.
+  void add_load(const PointLoad& load, Vec2& F, double& M)
   {
     std::size_t best = 0;
     double best_d = std::numeric_limits<double>::infinity();
@@ -931,19 +1002,59 @@ struct XfemModel::Impl
     const BoundaryFace& bf = boundary_faces[best];
     const Vec2 e = bf.p1 - bf.p0;
     const double s = std::clamp((load.point - bf.p0).dot(e) / e.squaredNorm(), 0.0, 1.0);
-    const Vec2 uref = bf.u0 + s * (bf.u1 - bf.u0);
-    const Vec2 x = bf.p0 + s * e;
-    const unsigned c = bf.cell;
-    const unsigned f = cell_it[c]->active_fe_index();
-    const CellCrack& cc = crack_cells[c];
-    const int H =
-        cc.state == CellCrack::cut ? (cross(cc.b - cc.a, x - cc.a) >= 0.0 ? 1 : -1) : cc.side;
-    const d2::Point<2> up(uref.x(), uref.y());
-    for (unsigned i = cell_dof_offset[c], li = 0; i < cell_dof_offset[c + 1]; ++i, ++li)
+    if (!(load.length > 0.0))
     {
-      const int comp = local_comp[f][li], k = local_k[f][li];
-      const double phi = factor(c, comp, k, H) * fe_scalar.shape_value(k, up);
-      rhs_full(cell_dofs[i]) += phi * load.force[comp % 2];
+      add_face_force(best, s, load.force, F, M);
+      return;
+    }
+    if (face_arcs.empty())
+      build_face_arcs();
+    require(load.length <= perimeter * (1.0 + 1e-12),
+            "a spread load is longer than the particle's perimeter",
+            "give PointLoad::length at most the perimeter (a contact covers part of the boundary)",
+            "XfemModel::solve");
+    const double centre = face_arcs[best].s0 + s * (face_arcs[best].s1 - face_arcs[best].s0);
+    const double lo = centre - 0.5 * load.length, hi = centre + 0.5 * load.length;
+    const Vec2 traction = load.force / load.length; // N/m
+    const d2::QGauss<1> gauss(kLoadGauss);
+    for (std::size_t i = 0; i < boundary_faces.size(); ++i)
+    {
+      const FaceArc& fa = face_arcs[i];
+      const double a = std::min(fa.s0, fa.s1), b = std::max(fa.s0, fa.s1);
+      for (const double shift : {-perimeter, 0.0, perimeter})
+      {
+        const double x0 = std::max(a, lo + shift), x1 = std::min(b, hi + shift);
+        if (!(x1 > x0))
+          continue;
+        // Face parameters of the piece; split where the crack crosses the face.
+        const double t0 = (x0 - fa.s0) / (fa.s1 - fa.s0), t1 = (x1 - fa.s0) / (fa.s1 - fa.s0);
+        std::array<double, 3> cuts{std::min(t0, t1), std::max(t0, t1), 0.0};
+        int n_cuts = 2;
+        const CellCrack& cc = crack_cells[boundary_faces[i].cell];
+        if (cc.state == CellCrack::cut)
+        {
+          const Vec2 p0 = boundary_faces[i].p0, d = boundary_faces[i].p1 - p0;
+          const Vec2 cd = cc.b - cc.a;
+          const double den = cross(d, cd);
+          if (den != 0.0)
+          {
+            const double tc = cross(cc.a - p0, cd) / den;
+            if (tc > cuts[0] && tc < cuts[1])
+            {
+              cuts = {cuts[0], tc, cuts[1]};
+              n_cuts = 3;
+            }
+          }
+        }
+        for (int piece = 0; piece + 1 < n_cuts; ++piece)
+        {
+          const double ta = cuts[piece], tb = cuts[piece + 1];
+          const double piece_length = (tb - ta) * std::abs(fa.s1 - fa.s0);
+          for (unsigned q = 0; q < gauss.size(); ++q)
+            add_face_force(i, ta + gauss.point(q)[0] * (tb - ta),
+                           gauss.weight(q) * piece_length * traction, F, M);
+        }
+      }
     }
   }
 
@@ -984,11 +1095,7 @@ struct XfemModel::Impl
     Vec2 F(0, 0);
     double M = 0.0;
     for (const PointLoad& l : loads)
-    {
-      add_point_load(l);
-      F += l.force;
-      M += cross(l.point - centroid, l.force);
-    }
+      add_load(l, F, M); // F, M: where the forces are applied (on the boundary)
     if (support == Support::inertia_relief)
     {
       rhs_full.add(F.x(), f_body[0], F.y(), f_body[1]);

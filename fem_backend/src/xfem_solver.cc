@@ -144,6 +144,41 @@ XfemAnalysisDetail XfemSolver::analyse_detailed(const CrackAnalysisInput& input)
   return run(input, true);
 }
 
+XfemModel* XfemSolver::model_for(const CrackAnalysisInput& input, std::unique_ptr<XfemModel>& local)
+{
+  // The particle's model: cached per id, rebuilt when its shape or material changed.
+  Cache::Slot* slot = input.id.valid() ? cache_->slot(input.id.index) : nullptr;
+  if (!slot)
+  {
+    local =
+        std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness, def_, options_);
+    return local.get();
+  }
+  if (!slot->model || slot->id != input.id || slot->vertices != input.shape->vertices() ||
+      !same_material(slot->material, *input.material) || slot->thickness != input.thickness)
+  {
+    slot->model.reset();
+    slot->model =
+        std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness, def_, options_);
+    slot->id = input.id;
+    slot->vertices = input.shape->vertices();
+    slot->material = *input.material;
+    slot->thickness = input.thickness;
+  }
+  return slot->model.get();
+}
+
+CrackFields XfemSolver::fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes)
+{
+  require(input.shape && input.material && input.history,
+          "crack analysis input needs a shape, a material and a history", "", "XfemSolver::fields");
+  std::unique_ptr<XfemModel> local;
+  XfemModel* model = model_for(input, local);
+  model->set_crack(input.history->path);
+  model->solve(input.loads);
+  return collect_fields(*model, probes);
+}
+
 XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_detail)
 {
   require(input.shape && input.material && input.history,
@@ -155,31 +190,8 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   if (input.loads.size() < 2)
     return detail;
 
-  // The particle's model: cached per id, rebuilt when its shape or material changed.
   std::unique_ptr<XfemModel> local;
-  XfemModel* model = nullptr;
-  Cache::Slot* slot = input.id.valid() ? cache_->slot(input.id.index) : nullptr;
-  if (slot)
-  {
-    if (!slot->model || slot->id != input.id || slot->vertices != input.shape->vertices() ||
-        !same_material(slot->material, *input.material) || slot->thickness != input.thickness)
-    {
-      slot->model.reset();
-      slot->model = std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness,
-                                                def_, options_);
-      slot->id = input.id;
-      slot->vertices = input.shape->vertices();
-      slot->material = *input.material;
-      slot->thickness = input.thickness;
-    }
-    model = slot->model.get();
-  }
-  else
-  {
-    local =
-        std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness, def_, options_);
-    model = local.get();
-  }
+  XfemModel* model = model_for(input, local);
 
   const HoekBrown& hb = model->hoek_brown();
   std::vector<Vec2> path = input.history->path;

@@ -10,13 +10,16 @@
 ///  4. destroy.
 ///
 /// Frame: the particle's own body frame, in metres, with its centroid at the origin. Loads
-/// are point forces in N (on the whole thickness). The crack history is kept by the caller
-/// and handed back at the next analysis: a crack that stopped is where the next one starts.
+/// are forces in N (on the whole thickness), at a point or spread uniformly over a length of
+/// the boundary (PointLoad::length; it may wrap around a polygon vertex). The crack history is kept
+/// by the caller and handed back at the next analysis: a crack that stopped is where the next one
+/// starts.
 
 #include "rubble/geometry/convex_polygon.h"
 #include "rubble/particle_id.h"
 #include "rubble/scene_def.h"
 
+#include <Eigen/Core>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -28,6 +31,8 @@ struct PointLoad
 {
   Vec2 point{0.0, 0.0}; ///< m, body frame, on or near the boundary
   Vec2 force{0.0, 0.0}; ///< N
+  double length = 0.0;  ///< m: the force is spread uniformly over this length of boundary, centred
+                        ///< on the point's projection onto the boundary; 0 = a point load
 };
 
 /// A particle's crack so far: a polyline from where it started to its tip(s).
@@ -64,6 +69,23 @@ struct CrackResult
   int n_enrichments_removed = 0;        ///< enriched DoFs dropped for tiny support
 };
 
+/// The fields of one solved state (optional capability, CrackSolver::fields): what a
+/// specimen run writes (results.h5, plots, probes). Stresses in Pa, tension positive.
+struct CrackFields
+{
+  std::vector<Vec2> nodes;                   ///< m, body frame
+  std::vector<std::vector<unsigned>> cells;  ///< node indices, counter-clockwise
+  std::vector<Eigen::Vector3d> cell_stress;  ///< Pa, (sxx, syy, sxy) averaged per cell
+  std::vector<double> cell_safety;           ///< 1, Hoek-Brown safety factor (Eq. 14-15)
+  std::vector<int> cell_mode;                ///< 0 none (SF >= 1), 1 tensile, 2 shear
+  std::vector<double> cell_sigma_3;          ///< Pa, minor principal stress, compression +
+  std::vector<char> cell_cut;                ///< 1 if the crack crosses the cell
+  std::vector<unsigned> enriched_nodes;      ///< indices into nodes
+  std::vector<Eigen::Vector3d> probe_stress; ///< Pa, (sxx, syy, sxy) at each probe point
+  Vec2 reaction_force{0.0, 0.0};             ///< N, of the supports
+  double reaction_moment = 0.0;              ///< N m
+};
+
 class CrackSolver
 {
 public:
@@ -80,6 +102,11 @@ public:
 
   /// Drops anything cached for `id`. Default: nothing is cached.
   virtual void forget(ParticleId /*id*/) {}
+
+  /// Optional: solves `input` with the crack `*input.history` as it is (no initiation, no
+  /// growth) and returns the fields, with the stress at `probes` (m, body frame, inside the
+  /// shape). Used by specimen runs. Default: throws rubble::Error (not offered).
+  virtual CrackFields fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes);
 };
 
 } // namespace rubble

@@ -192,6 +192,47 @@ struct OutputDef
   std::vector<double> force_network_strains{0.0, 0.05, 0.10, 0.15};
 };
 
+/// A rock-specimen test, run by the crack solver alone (no DEM): the load grows in steps and
+/// the crack grows (per the solver) until the specimen breaks or max_load is reached.
+enum class SpecimenTest
+{
+  brazilian,   ///< ASTM D3967 disk (a regular polygon), loaded across a diameter (along y)
+  triaxial,    ///< rectangle width x height: lateral pressure, then axial load (along y)
+  uniaxial,    ///< rectangle, axial load (along y), with an optional pre-existing flaw
+  simple_shear ///< rectangle: shear on the top (+x) and bottom (-x) faces, normal stress
+};
+
+/// A specimen scene ([specimen]). Loads are forces on the whole thickness; the load P of a
+/// step is step x load_step. Lengths in m, stresses in Pa.
+struct SpecimenDef
+{
+  SpecimenTest test = SpecimenTest::brazilian;
+  std::string material = "rock"; ///< a MaterialDef name
+  double thickness = 0.05;       ///< m, out of plane (Brazilian: t/D = 0.5 at D = 100 mm)
+  // --- geometry ---
+  double diameter = 0.1; ///< m, brazilian: circumscribed diameter of the disk polygon
+  int disk_sides = 20;   ///< 1, brazilian: sides of the disk polygon (the paper: 20)
+  /// rad, brazilian: turn of the disk polygon; 0 puts a vertex on the loaded diameter, pi/n
+  /// the middle of a side (a flat under the jaws)
+  double disk_rotation = 0.0;
+  double width = 0.05; ///< m, triaxial, uniaxial, simple_shear (along x)
+  double height = 0.1; ///< m, triaxial, uniaxial, simple_shear (along y)
+  // --- loading ---
+  double load_step = 1.0e3; ///< N, increment of the load P
+  double max_load = 1.0e6;  ///< N, the run stops here if the specimen has not broken
+  /// rad, brazilian: arc of contact of each jaw; each diametral force is spread uniformly
+  /// over the boundary length arc x D / 2. 0: point loads. ISRM's curved jaws (radius 1.5 R)
+  /// touch the disk over about 10 degrees at failure.
+  double contact_arc = 10.0 * 3.14159265358979323846 / 180.0;
+  double confining_pressure = 30.0e6; ///< Pa, triaxial: on both sides, held constant
+  double normal_stress = 0.0;         ///< Pa, simple_shear: compression on top and bottom
+  /// m, a pre-existing crack (a polyline, body frame: the specimen's centre at the origin);
+  /// empty: intact
+  std::vector<Vec2> flaw;
+  /// m, points where the stress tensor is reported at every load step (uncracked, cracked)
+  std::vector<Vec2> probes;
+};
+
 struct SceneDef
 {
   std::string title;
@@ -204,6 +245,8 @@ struct SceneDef
   CrackDef crack;
   EffectsDef effects;
   OutputDef output;
+  /// A rock-specimen test instead of a DEM run (absent: none).
+  std::optional<SpecimenDef> specimen;
 
   /// Index of the material called `name`, or -1.
   int material_index(const std::string& name) const;

@@ -5,13 +5,15 @@
 /// Lifecycle:
 ///  1. Simulation(scene, registry): nothing is built yet;
 ///  2. check(): every backend the scene needs is available (throws rubble::Error otherwise);
-///  3. run(progress): builds the particles, then (if the scene has stages) the DEM engine,
-///     (if breakage is declared) the crack solver, and runs the stages;
+///  3. run(progress): for a specimen scene ([specimen]), builds the crack solver and runs the
+///     specimen (specimen.h), nothing else; otherwise builds the particles, then (if the scene has
+///     stages) the DEM engine, (if breakage is declared) the crack solver, and runs the stages;
 ///  4. the RunReport holds everything the writers in adapters/ need.
 
 #include "rubble/backend_registry.h"
 #include "rubble/particle_set.h"
 #include "rubble/scene_def.h"
+#include "rubble/specimen.h"
 #include "rubble/stage_runner.h"
 
 #include <functional>
@@ -62,6 +64,8 @@ struct RunReport
   int n_cracked = 0;
   /// What the DEM engine did instead of something declared (DemEngine::substitutions()).
   std::vector<std::string> dem_substitutions;
+  /// A specimen scene ([specimen]): its run; nothing else is built.
+  std::optional<SpecimenReport> specimen;
 };
 
 class Simulation
@@ -77,7 +81,10 @@ public:
 
 private:
   bool needs_dem() const { return !scene_.stages.empty(); }
-  bool needs_crack_solver() const { return scene_.effects.breakage.has_value(); }
+  bool needs_crack_solver() const
+  {
+    return scene_.effects.breakage.has_value() || scene_.specimen.has_value();
+  }
 
   SceneDef scene_;
   const BackendRegistry& registry_;

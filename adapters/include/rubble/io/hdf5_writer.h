@@ -24,4 +24,17 @@ namespace rubble::io
 void write_hdf5_results(const RunReport& report, const std::string& h5_path,
                         const std::string& h5_name, const std::string& xdmf_path);
 
+/// A specimen run (rubble/specimen.h) to `h5_path` and its XDMF index `xdmf_path` (a
+/// temporal collection over the load steps; time = the load P in kN). Layout:
+///   /mesh/nodes      (N x 2, double, m)
+///   /mesh/topology   (int64)   XDMF mixed topology: 3, n, n node ids per cell
+///   /step_KKK/       per load step, attributes load_kn, cracked (1: fields of the cracked
+///                    specimen, 0: of the uncracked one)
+///     sxx_mpa, syy_mpa, sxy_mpa, sigma_3_mpa (compression +), safety_factor,
+///     failure_mode (0 none, 1 tensile, 2 shear), cut (C)        per cell
+///     enriched (N)                                                per node, 0 or 1
+///     crack_points (K x 2, m), crack_lines (K-1 x 2, int64)       the crack polyline
+void write_hdf5_specimen(const SpecimenReport& report, const std::string& h5_path,
+                         const std::string& h5_name, const std::string& xdmf_path);
+
 } // namespace rubble::io

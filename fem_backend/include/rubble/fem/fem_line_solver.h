@@ -34,6 +34,8 @@ public:
   std::string_view name() const override { return "fem_line"; }
   /// Thread-safe for distinct input.id (no cache: one model per call).
   CrackResult analyse(const CrackAnalysisInput& input) override;
+  /// One solve of the shape with the crack *input.history (the predicted line, if any).
+  CrackFields fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes) override;
 
 private:
   CrackDef def_;

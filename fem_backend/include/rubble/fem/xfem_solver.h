@@ -27,7 +27,12 @@
 /// - cut cells are integrated on sub-triangles on either side of the crack, cut in real space
 ///   (the crack is straight inside a cell), with 4 x 4 collapsed Gauss points each, mapped to
 ///   the reference cell (FEValues with a per-cell quadrature); other cells by 2 x 2 Gauss;
-/// - point loads: at the nearest boundary point, consistently (f_i = N_i(p) F);
+/// - loads: at the nearest boundary point, consistently (f_i = N_i(p) F); a spread load
+///   (PointLoad::length > 0) as the consistent integral of the uniform traction F / length
+///   along the boundary over that length, centred on the nearest boundary point (wrapping
+///   around polygon vertices), 2 Gauss points per boundary face piece, pieces split where the
+///   crack meets the boundary. Inertia relief balances the resultant as applied (the moment
+///   about the centroid of the forces where they act on the boundary);
 /// - supports (CrackDef::support):
 ///   * inertia_relief: the loads' resultant force and moment are balanced by a rigid-body
 ///     inertia body force (uniform density), and three constraints remove the rigid modes:
@@ -186,6 +191,9 @@ private:
   std::unique_ptr<Impl> impl_;
 };
 
+/// The fields of `model`'s last solve (CrackSolver::fields), with the stress at `probes`.
+CrackFields collect_fields(const XfemModel& model, const std::vector<Vec2>& probes);
+
 /// What one XfemSolver analysis did, beyond the CrackResult (for specimens and plots).
 struct XfemAnalysisDetail
 {
@@ -207,6 +215,8 @@ public:
   std::string_view name() const override { return "xfem"; }
   CrackResult analyse(const CrackAnalysisInput& input) override;
   void forget(ParticleId id) override;
+  /// Solves the (cached) model of input.id with the crack *input.history, no growth.
+  CrackFields fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes) override;
 
   /// analyse() plus the details of the last solve.
   XfemAnalysisDetail analyse_detailed(const CrackAnalysisInput& input);
@@ -218,6 +228,8 @@ public:
 
 private:
   XfemAnalysisDetail run(const CrackAnalysisInput& input, bool with_detail);
+  /// The cached model of input.id (rebuilt if its shape or material changed), or `local`.
+  XfemModel* model_for(const CrackAnalysisInput& input, std::unique_ptr<XfemModel>& local);
 
   CrackDef def_;
   XfemOptions options_;

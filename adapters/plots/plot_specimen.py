@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Plot of a specimen run: specimen.png, the crack path on the mesh at the last load step,
+coloured by the Hoek-Brown safety factor (left) and by sigma_3 (right, compression
+positive), with the enriched nodes and the pre-existing flaw.
+
+Usage: plot_specimen.py RESULTS_DIR   (reads summary.json and results.h5; needs Debian's
+python3-matplotlib and python3-h5py)
+"""
+import json
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+
+
+def cells_of(topology, nodes):
+    """Polygons (lists of (x, y) in mm) from the XDMF mixed topology 3, n, ids..."""
+    polys, i = [], 0
+    while i < len(topology):
+        n = int(topology[i + 1])
+        ids = topology[i + 2:i + 2 + n]
+        polys.append([(nodes[k][0] * 1e3, nodes[k][1] * 1e3) for k in ids])
+        i += 2 + n
+    return polys
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    folder = sys.argv[1]
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    with h5py.File(os.path.join(folder, "results.h5"), "r") as h5:
+        if "mesh" not in h5:
+            return 0
+        nodes = h5["mesh/nodes"][()]
+        polys = cells_of(h5["mesh/topology"][()], nodes)
+        steps = sorted(k for k in h5.keys() if k.startswith("step_"))
+        last = h5[steps[-1]]
+        sf = last["safety_factor"][()]
+        s3 = last["sigma_3_mpa"][()]
+        enriched = last["enriched"][()]
+        load = float(last.attrs["load_kn"])
+        cracked = float(last.attrs["cracked"]) > 0
+    crack = summary.get("crack_path_mm") or []
+    flaw = summary["specimen"].get("flaw_mm") or []
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.6))
+    panels = [(sf, "safety factor (Hoek–Brown)", "RdYlGn", LogNorm(vmin=max(min(sf), 0.05),
+                                                                  vmax=max(max(sf), 1.1))),
+              (s3, "σ3 (MPa, compression +)", "coolwarm", None)]
+    for ax, (values, label, cmap, norm) in zip(axes, panels):
+        pc = PolyCollection(polys, array=values, cmap=cmap, norm=norm, edgecolors="0.4",
+                            linewidths=0.2)
+        ax.add_collection(pc)
+        fig.colorbar(pc, ax=ax, shrink=0.8, label=label)
+        ex = [(nodes[i][0] * 1e3, nodes[i][1] * 1e3) for i in range(len(enriched))
+              if enriched[i] > 0]
+        if ex:
+            ax.plot([p[0] for p in ex], [p[1] for p in ex], "o", ms=2.5, color="k",
+                    label="enriched nodes")
+        if flaw:
+            ax.plot([p[0] for p in flaw], [p[1] for p in flaw], "-", color="tab:blue", lw=3,
+                    label="flaw")
+        if crack:
+            ax.plot([p[0] for p in crack], [p[1] for p in crack], "-", color="k", lw=2,
+                    label="crack")
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+        ax.legend(loc="lower right", fontsize=7)
+    sp = summary["specimen"]
+    state = "broken" if summary.get("broken") else "not broken"
+    fields = "cracked" if cracked else "uncracked specimen's fields"
+    title = (f"{summary.get('title') or sp['test']}: {state}, last step {load:g} kN "
+             f"({fields}), {summary['crack_solver']['solver']}, "
+             f"{summary['crack_solver']['n_cells']} cells")
+    if summary.get("bts_mpa") is not None:
+        title += f", BTS {summary['bts_mpa']:.2f} MPa"
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "specimen.png"), dpi=130)
+    plt.close(fig)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
