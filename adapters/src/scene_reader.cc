@@ -977,6 +977,22 @@ void check_scene(const Context& ctx, const SceneDef& s)
       throw Error("two materials are called '" + s.materials[i].name + "'",
                   "give every [[material]] its own name", ctx.location_of(path));
   }
+  if (s.specimen)
+  {
+    if (s.material_index(s.specimen->material) < 0)
+      throw Error("specimen.material '" + s.specimen->material + "' is not a defined material",
+                  "define it with [[material]] name = \"" + s.specimen->material +
+                      "\", or use one of the defined names",
+                  ctx.location_of("specimen.material"));
+    if (!s.stages.empty() || s.effects.breakage)
+      throw Error("a specimen scene has no DEM: it cannot have loading stages or breakage",
+                  "remove the [[stage]] tables and [effects.breakage], or the [specimen] table",
+                  ctx.location_of("specimen.test"));
+    if (s.specimen->max_load < s.specimen->load_step)
+      throw Error("specimen.max_load_kn is smaller than specimen.load_step_kn",
+                  "make max_load_kn >= load_step_kn", ctx.location_of("specimen.max_load_kn"));
+    return; // a specimen scene has no particles
+  }
   if (s.material_index(s.particles.material) < 0)
     throw Error("particles.material '" + s.particles.material + "' is not a defined material",
                 "define it with [[material]] name = \"" + s.particles.material +
@@ -1013,21 +1029,6 @@ void check_scene(const Context& ctx, const SceneDef& s)
                 "add [[particles.polygon]] tables with vertices_m",
                 ctx.location_of("particles.source"));
 
-  if (s.specimen)
-  {
-    if (s.material_index(s.specimen->material) < 0)
-      throw Error("specimen.material '" + s.specimen->material + "' is not a defined material",
-                  "define it with [[material]] name = \"" + s.specimen->material +
-                      "\", or use one of the defined names",
-                  ctx.location_of("specimen.material"));
-    if (!s.stages.empty() || s.effects.breakage)
-      throw Error("a specimen scene has no DEM: it cannot have loading stages or breakage",
-                  "remove the [[stage]] tables and [effects.breakage], or the [specimen] table",
-                  ctx.location_of("specimen.test"));
-    if (s.specimen->max_load < s.specimen->load_step)
-      throw Error("specimen.max_load_kn is smaller than specimen.load_step_kn",
-                  "make max_load_kn >= load_step_kn", ctx.location_of("specimen.max_load_kn"));
-  }
   if (!s.stages.empty() && s.boundary.type == BoundaryType::none)
     throw Error("the scene has loading stages but no boundary to apply them",
                 "add [boundary] with type = \"rubber_ring\" or \"servo_walls\"",

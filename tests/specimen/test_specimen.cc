@@ -7,6 +7,7 @@
 #include "rubble/io/specimen_writer.h"
 #include "rubble/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -42,6 +43,12 @@ target_elements = 120
 plots = false
 )";
 
+/// Centre of a 20-gon on the default mesh (121 cells): the closed form is for a circle under
+/// point loads; measured on this mesh ~1 % (sxx) and < 0.1 % (syy) with point loads, and the
+/// 10-degree jaws change the centre stress by < 1 % (Hondros); 5 % pins it while a wrong load
+/// (spread wrongly, lost, doubled) or a wrong probe point fails.
+constexpr double kCentreTolerance = 0.05;
+
 BackendRegistry fem_registry()
 {
   BackendRegistry r;
@@ -65,8 +72,23 @@ TEST(Specimen, BrazilianBreaksAlongTheLoadedDiameterAndWritesItsFiles)
   ASSERT_TRUE(r.broken);
   EXPECT_GT(r.first_crack_load, 0.0);
   EXPECT_LE(r.first_crack_load, r.failure_load);
-  EXPECT_EQ(r.failure_mode, "tensile");
   const double D = 0.1, t = 0.05;
+  // The first crack starts at the centre, where sigma_1 = 3 |sigma_3| = 6P/(pi D t): Hoek-Brown
+  // fails there at |sigma_3| = s = sigma_ci (sqrt(mi^2 + 64) - mi) / 32 (from
+  // sigma_3 + sigma_ci sqrt(1 + mi sigma_3 / sigma_ci) = sigma_1), below sigma_ci / mi, so in
+  // shear; P = s pi D t / 2, reached within one load step and the centre stress's error.
+  EXPECT_EQ(r.failure_mode, "shear");
+  const double ucs = 105.3e6, mi = 13.0;
+  const double s = ucs * (std::sqrt(mi * mi + 64.0) - mi) / 32.0;
+  ASSERT_LT(s, ucs / mi);
+  const double p_init = s * M_PI * D * t / 2.0;
+  EXPECT_GE(r.first_crack_load, (1.0 - kCentreTolerance) * p_init);
+  EXPECT_LE(r.first_crack_load, (1.0 + kCentreTolerance) * p_init + 4e3);
+  const auto first = std::find_if(r.steps.begin(), r.steps.end(), [](const SpecimenStep& x)
+                                  { return !x.crack.empty(); });
+  ASSERT_NE(first, r.steps.end());
+  for (const Vec2& p : first->crack)
+    EXPECT_LT(p.norm(), 0.25 * D) << "the first crack is not at the centre";
   EXPECT_NEAR(r.bts, 2.0 * r.failure_load / (M_PI * D * t), 1e-9 * r.bts);
   // Along the loaded (vertical) diameter: every crack point within one element size of it,
   // and from the top to the bottom.
@@ -100,11 +122,6 @@ TEST(Specimen, BrazilianBreaksAlongTheLoadedDiameterAndWritesItsFiles)
   EXPECT_NE(xdmf.find("safety_factor"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
-
-/// Centre of a point-loaded 20-gon on the default mesh (121 cells): the closed form is for a
-/// circle under point loads; measured on this mesh ~1 % (sxx) and < 0.1 % (syy), 5 % pins it
-/// while a wrong load (spread, lost, doubled) or a wrong probe point fails.
-constexpr double kCentreTolerance = 0.05;
 
 TEST(Specimen, ProbesAtTheCentreOfTheUncrackedDiskMatchTheClosedForm)
 {
