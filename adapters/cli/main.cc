@@ -100,6 +100,12 @@ int check(const Options& o)
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   const rubble::BackendRegistry registry = builtin_backends();
   rubble::Simulation(scene, registry).check();
+  if (scene.specimen)
+  {
+    std::printf("%s: ok (specimen test, crack solver %s)\n", o.scene.c_str(),
+                scene.crack.solver.c_str());
+    return 0;
+  }
   std::printf(
       "%s: ok (%zu material(s), %s, %zu stage(s))\n", o.scene.c_str(), scene.materials.size(),
       scene.particles.source == rubble::ParticleSource::generator
@@ -131,8 +137,9 @@ int run(const Options& o)
     rubble::io::write_specimen_results(scene, report, {o.scene, o.overrides}, out);
     out.commit();
     const rubble::SpecimenReport& s = *report.specimen;
-    std::printf("rubble: specimen %s at %.3g kN (first crack %.3g kN), %.2f s; results in %s\n",
-                s.broken ? "broken" : "not broken", s.failure_load * 1e-3,
+    const double last = s.steps.empty() ? 0.0 : s.steps.back().load;
+    std::printf("rubble: specimen %s at %.4g kN (first crack %.4g kN), %.2f s; results in %s\n",
+                s.broken ? "broken" : "not broken, last step", last * 1e-3,
                 s.first_crack_load * 1e-3, report.wall_seconds, o.out.c_str());
     return 0;
   }

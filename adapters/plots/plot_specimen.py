@@ -19,6 +19,11 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
 
+# Safety factors below this are drawn at it (the log colour scale needs a positive floor;
+# Hoek-Brown's shear SF is 0 where sigma_3 reaches the tensile cut-off).
+SF_FLOOR = 0.05
+
+
 def cells_of(topology, nodes):
     """Polygons (lists of (x, y) in mm) from the XDMF mixed topology 3, n, ids..."""
     polys, i = [], 0
@@ -43,8 +48,11 @@ def main():
         nodes = h5["mesh/nodes"][()]
         polys = cells_of(h5["mesh/topology"][()], nodes)
         steps = sorted(k for k in h5.keys() if k.startswith("step_"))
-        last = h5[steps[-1]]
-        sf = last["safety_factor"][()]
+        # The last cracked state (a broken specimen's last step has no stiffness across the
+        # crack, so its fields are of the uncracked one); the last step if it never cracked.
+        cracked_steps = [k for k in steps if float(h5[k].attrs["cracked"]) > 0]
+        last = h5[cracked_steps[-1] if cracked_steps else steps[-1]]
+        sf = [max(v, SF_FLOOR) for v in last["safety_factor"][()]]
         s3 = last["sigma_3_mpa"][()]
         enriched = last["enriched"][()]
         load = float(last.attrs["load_kn"])
@@ -52,7 +60,7 @@ def main():
     crack = summary.get("crack_path_mm") or []
     flaw = summary["specimen"].get("flaw_mm") or []
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.6))
-    panels = [(sf, "safety factor (Hoek–Brown)", "RdYlGn", LogNorm(vmin=max(min(sf), 0.05),
+    panels = [(sf, "safety factor (Hoek–Brown)", "RdYlGn", LogNorm(vmin=SF_FLOOR,
                                                                   vmax=max(max(sf), 1.1))),
               (s3, "σ3 (MPa, compression +)", "coolwarm", None)]
     for ax, (values, label, cmap, norm) in zip(axes, panels):
@@ -78,9 +86,9 @@ def main():
         ax.legend(loc="lower right", fontsize=7)
     sp = summary["specimen"]
     state = "broken" if summary.get("broken") else "not broken"
-    fields = "cracked" if cracked else "uncracked specimen's fields"
-    title = (f"{summary.get('title') or sp['test']}: {state}, last step {load:g} kN "
-             f"({fields}), {summary['crack_solver']['solver']}, "
+    fields = "cracked" if cracked else "uncracked"
+    title = (f"{summary.get('title') or sp['test']}: {state}; fields at {load:g} kN "
+             f"({fields}), final crack; {summary['crack_solver']['solver']}, "
              f"{summary['crack_solver']['n_cells']} cells")
     if summary.get("bts_mpa") is not None:
         title += f", BTS {summary['bts_mpa']:.2f} MPa"

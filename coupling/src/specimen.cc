@@ -145,7 +145,11 @@ SpecimenReport run_specimen(const SceneDef& scene, CrackSolver& solver,
                           ? 0.0
                           : *std::min_element(fields.cell_safety.begin(), fields.cell_safety.end());
     step.probe_uncracked = fields.probe_stress;
-    if (r.outcome != CrackOutcome::no_crack && report.first_crack_load == 0.0)
+    // Growth adds points to the path (the solver also extends a flaw's ends to the cell
+    // edges at the first analysis, which is not growth).
+    const bool grew =
+        r.outcome == CrackOutcome::broken || r.history.path.size() > history.path.size();
+    if (grew && report.first_crack_load == 0.0)
     {
       report.first_crack_load = step.load;
       // The state that cracked: the specimen as it was before this step, at this load.
