@@ -57,17 +57,28 @@ void xdmf_attribute(std::ostream& x, const std::string& h, const char* name, con
     << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h << name
     << "</DataItem></Attribute>\n";
 }
+hid_t create_h5(const std::string& path)
+{
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0)
+    throw Error("cannot create '" + path + "'", "check that --out is writable", kWhere);
+  return file;
+}
+
+std::ofstream create_xdmf(const std::string& path)
+{
+  std::ofstream x(path);
+  if (!x)
+    throw Error("cannot create '" + path + "'", "check that --out is writable", kWhere);
+  return x;
+}
 } // namespace
 
 void write_hdf5_results(const RunReport& report, const std::string& h5_path,
                         const std::string& h5_name, const std::string& xdmf_path)
 {
-  const hid_t file = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0)
-    throw Error("cannot create '" + h5_path + "'", "check that --out is writable", kWhere);
-  std::ofstream x(xdmf_path);
-  if (!x)
-    throw Error("cannot create '" + xdmf_path + "'", "check that --out is writable", kWhere);
+  const hid_t file = create_h5(h5_path);
+  std::ofstream x = create_xdmf(xdmf_path);
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
     << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (std::size_t k = 0; k < report.networks.size(); ++k)
@@ -150,12 +161,8 @@ void write_hdf5_results(const RunReport& report, const std::string& h5_path,
 void write_hdf5_specimen(const SpecimenReport& report, const std::string& h5_path,
                          const std::string& h5_name, const std::string& xdmf_path)
 {
-  const hid_t file = H5Fcreate(h5_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0)
-    throw Error("cannot create '" + h5_path + "'", "check that --out is writable", kWhere);
-  std::ofstream x(xdmf_path);
-  if (!x)
-    throw Error("cannot create '" + xdmf_path + "'", "check that --out is writable", kWhere);
+  const hid_t file = create_h5(h5_path);
+  std::ofstream x = create_xdmf(xdmf_path);
   if (report.steps.empty())
   {
     check(H5Fclose(file), "the file");

@@ -20,18 +20,12 @@ constexpr double kExactFe = 1e-9;
 
 MaterialDef rock()
 {
-  MaterialDef m;
-  m.youngs_modulus = 20.0e9;
-  m.poisson_ratio = 0.24;
-  m.ucs = 105.3e6;
-  m.hoek_brown_mi = 13.0;
-  return m;
+  return rubble::testing::sandstone();
 }
 
-// A distorted mesh: an irregular pentagon (its TFI cells are all different quadrilaterals).
 ConvexPolygon pentagon()
 {
-  return ConvexPolygon({{-0.5, -0.4}, {0.45, -0.5}, {0.6, 0.2}, {0.05, 0.55}, {-0.55, 0.25}});
+  return rubble::testing::irregular_pentagon();
 }
 
 /// Pin (both components) at the node nearest `a`, roller (y) at the node nearest `b`: a

@@ -18,18 +18,8 @@ namespace rubble::fem
 {
 namespace
 {
-MaterialDef sandstone()
-{
-  MaterialDef m;
-  m.name = "sandstone";
-  m.youngs_modulus = 20.0e9;
-  m.poisson_ratio = 0.24;
-  m.ucs = 105.3e6;
-  m.hoek_brown_mi = 13.0;
-  return m;
-}
-
 using rubble::testing::regular;
+using rubble::testing::sandstone;
 
 /// The Brazilian set-up of §3.4: 20-gon, D = 100 mm, t = 50 mm, diametral load P.
 struct Brazilian
