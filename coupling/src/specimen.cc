@@ -39,13 +39,33 @@ std::string mode_name(int mode)
   return mode == 1 ? "tensile" : mode == 2 ? "shear" : "none";
 }
 
-/// The mode of the element with the lowest safety factor.
-int weakest_mode(const CrackFields& f)
+/// The mode of the cell of `f` that holds `p` (0 if none does).
+int mode_at(const CrackFields& f, const Vec2& p)
 {
-  if (f.cell_safety.empty())
-    return 0;
-  const auto it = std::min_element(f.cell_safety.begin(), f.cell_safety.end());
-  return f.cell_mode[static_cast<std::size_t>(it - f.cell_safety.begin())];
+  for (std::size_t c = 0; c < f.cells.size(); ++c)
+  {
+    const auto& ring = f.cells[c];
+    bool inside = true;
+    for (std::size_t k = 0; k < ring.size() && inside; ++k)
+      inside = cross(f.nodes[ring[(k + 1) % ring.size()]] - f.nodes[ring[k]],
+                     p - f.nodes[ring[k]]) >= 0.0;
+    if (inside)
+      return f.cell_mode[c];
+  }
+  return 0;
+}
+
+/// Where the crack first grew from `old_path` to `new_path`: the middle of the first new
+/// segment (of the new crack if there was none).
+Vec2 first_growth_point(const std::vector<Vec2>& old_path, const std::vector<Vec2>& new_path)
+{
+  if (old_path.empty() || new_path.size() < 2)
+    return 0.5 * (new_path.front() + new_path[std::min<std::size_t>(1, new_path.size() - 1)]);
+  // Growth is at the ends: the first point that is not in the old path, and its neighbour.
+  const std::size_t added_front = new_path.size() - old_path.size();
+  if (new_path.back() != old_path.back() || added_front == 0)
+    return 0.5 * (new_path[new_path.size() - 1] + new_path[new_path.size() - 2]);
+  return 0.5 * (new_path[added_front - 1] + new_path[added_front]);
 }
 } // namespace
 
@@ -152,10 +172,11 @@ SpecimenReport run_specimen(const SceneDef& scene, CrackSolver& solver,
     if (grew && report.first_crack_load == 0.0)
     {
       report.first_crack_load = step.load;
-      // The state that cracked: the specimen as it was before this step, at this load.
-      const int mode =
-          history.empty() ? weakest_mode(fields) : weakest_mode(solver.fields(before, {}));
-      report.failure_mode = mode_name(mode);
+      // The mode of the cell where the crack first grew, in the state that cracked (the
+      // specimen as it was before this step, at this load).
+      const CrackFields state = history.empty() ? fields : solver.fields(before, {});
+      report.failure_mode =
+          mode_name(mode_at(state, first_growth_point(history.path, r.history.path)));
     }
     history = r.history;
     step.crack = history.path;

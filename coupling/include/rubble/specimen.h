@@ -60,8 +60,8 @@ struct SpecimenReport
   bool broken = false;
   double failure_load = 0.0;     ///< N, P at the step that broke it (0 if not broken)
   double first_crack_load = 0.0; ///< N, P at the first step whose crack grew (0: none)
-  /// Mode of the weakest element in the state that first cracked: "tensile", "shear" or
-  /// "none" (no crack).
+  /// Hoek-Brown mode ("tensile", "shear"; "none": no crack) of the cell where the crack first
+  /// grew (initiated, or grew from a flaw), in the state before that step at its load.
   std::string failure_mode = "none";
   double bts = 0.0; ///< Pa, brazilian and broken: 2 P / (pi D t)
   /// rad, angle between the loading axis (y) and the chord from the crack's (or, with a flaw,
