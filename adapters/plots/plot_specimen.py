@@ -47,7 +47,8 @@ def main():
             return 0
         nodes = h5["mesh/nodes"][()]
         polys = cells_of(h5["mesh/topology"][()], nodes)
-        steps = sorted(k for k in h5.keys() if k.startswith("step_"))
+        steps = sorted((k for k in h5.keys() if k.startswith("step_")),
+                       key=lambda k: int(k.split("_")[1]))
         # The last cracked state (a broken specimen's last step has no stiffness across the
         # crack, so its fields are of the uncracked one); the last step if it never cracked.
         cracked_steps = [k for k in steps if float(h5[k].attrs["cracked"]) > 0]
