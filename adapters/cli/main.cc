@@ -13,6 +13,7 @@
 #include "rubble/io/progress.h"
 #include "rubble/io/result_writer.h"
 #include "rubble/io/scene_reader.h"
+#include "rubble/io/specimen_writer.h"
 #include "rubble/io/staged_output.h"
 #include "rubble/simulation.h"
 
@@ -113,6 +114,12 @@ int check(const Options& o)
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   const rubble::BackendRegistry registry = builtin_backends();
   rubble::Simulation(scene, registry).check();
+  if (scene.specimen)
+  {
+    std::printf("%s: ok (specimen test, crack solver %s)\n", o.scene.c_str(),
+                scene.crack.solver.c_str());
+    return 0;
+  }
   std::printf(
       "%s: ok (%zu material(s), %s, %zu stage(s))\n", o.scene.c_str(), scene.materials.size(),
       scene.particles.source == rubble::ParticleSource::generator
@@ -139,6 +146,17 @@ int run(const Options& o)
   const rubble::RunReport report =
       simulation.run([&](const std::string& stage, double f) { bar.update(stage, f); });
   bar.finish();
+  if (report.specimen)
+  {
+    rubble::io::write_specimen_results(scene, report, {o.scene, o.overrides}, out);
+    out.commit();
+    const rubble::SpecimenReport& s = *report.specimen;
+    const double last = s.steps.empty() ? 0.0 : s.steps.back().load;
+    std::printf("rubble: specimen %s at %.4g kN (first crack %.4g kN), %.2f s; results in %s\n",
+                s.broken ? "broken" : "not broken, last step", last * 1e-3,
+                s.first_crack_load * 1e-3, report.wall_seconds, o.out.c_str());
+    return 0;
+  }
   rubble::io::write_results(scene, report, {o.scene, o.overrides}, out);
   out.commit();
   std::printf("rubble: %zu particles, %.2f s; results in %s\n", report.particles.shapes.size(),
