@@ -11,6 +11,7 @@ add_library(rubble_core
   src/backend_registry.cc
   src/dem_engine.cc
   src/pile_measures.cc
+  src/breakage_measures.cc
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_core PUBLIC Eigen3::Eigen PRIVATE rubble_warnings)

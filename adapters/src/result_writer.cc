@@ -1,8 +1,10 @@
 #include "rubble/io/result_writer.h"
 
+#include "rubble/breakage_measures.h"
 #include "rubble/error.h"
 #include "rubble/io/hdf5_writer.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -90,6 +92,148 @@ void write_particles_vtk(const ParticleSet& set, const std::string& path)
   f << "SCALARS material int 1\nLOOKUP_TABLE default\n";
   for (int m : set.material)
     f << m << '\n';
+}
+/// The largest sigma_1 / sigma_2 of a stage's samples (the paper's Fig. 20).
+double max_stress_ratio(const std::vector<StageSample>& samples, int stage)
+{
+  double r = 0.0;
+  for (const StageSample& x : samples)
+    if (x.stage == stage && x.sigma_2 > 0.0)
+      r = std::max(r, x.sigma_1 / x.sigma_2);
+  return r;
+}
+
+/// psd.csv (the size distribution at start and end, one row per particle, Fig. 18),
+/// sieves.csv and the sieve table and Marsal's Bg in summary.json.
+void write_size_distribution(const OutputDef& o, const RunReport& report, nlohmann::ordered_json& j,
+                             StagedOutput& out, std::vector<std::string>& files)
+{
+  const std::vector<SievedGrain> before = sieved_grains(report.particles.shapes);
+  const std::vector<SievedGrain> after = sieved_grains(report.final_shapes);
+  std::ofstream c = open(out.path("psd.csv"));
+  c << "state,diameter_mm,passing_percent\n";
+  for (const auto& [name, grains] : {std::pair{"start", &before}, std::pair{"end", &after}})
+  {
+    std::vector<SievedGrain> g = *grains;
+    std::sort(g.begin(), g.end(),
+              [](const SievedGrain& a, const SievedGrain& b) { return a.size < b.size; });
+    double total = 0.0, passing = 0.0;
+    for (const SievedGrain& x : g)
+      total += x.mass;
+    for (const SievedGrain& x : g)
+    {
+      passing += x.mass;
+      c << name << ',' << x.size * 1e3 << ',' << 100.0 * passing / total << '\n';
+    }
+  }
+  files.push_back("psd.csv");
+  auto mean_size = [](const std::vector<SievedGrain>& g)
+  {
+    double m = 0.0, d = 0.0;
+    for (const SievedGrain& x : g)
+    {
+      m += x.mass;
+      d += x.mass * x.size;
+    }
+    return m > 0.0 ? d / m : 0.0;
+  };
+  j["mass_mean_diameter_mm"] = {{"start", mean_size(before) * 1e3},
+                                {"end", mean_size(after) * 1e3}};
+  if (o.sieve_sizes.empty())
+    return;
+  const SieveAnalysis a = sieve_analysis(before, after, o.sieve_sizes);
+  j["marsal_bg"] = a.marsal_bg;
+  nlohmann::ordered_json table = nlohmann::ordered_json::array();
+  std::ofstream t = open(out.path("sieves.csv"));
+  t << "sieve_mm,retained_start_percent,retained_end_percent,passing_start_percent,"
+       "passing_end_percent\n";
+  for (std::size_t k = 0; k <= a.sizes.size(); ++k)
+  {
+    const bool pan = k == a.sizes.size();
+    nlohmann::ordered_json row;
+    row["sieve_mm"] =
+        pan ? nlohmann::ordered_json("pan") : nlohmann::ordered_json(a.sizes[k] * 1e3);
+    row["retained_start_percent"] = a.retained_before[k];
+    row["retained_end_percent"] = a.retained_after[k];
+    t << (pan ? 0.0 : a.sizes[k] * 1e3) << ',' << a.retained_before[k] << ',' << a.retained_after[k]
+      << ',';
+    if (pan)
+      t << ",\n";
+    else
+    {
+      row["passing_start_percent"] = a.passing_before[k];
+      row["passing_end_percent"] = a.passing_after[k];
+      t << a.passing_before[k] << ',' << a.passing_after[k] << '\n';
+    }
+    table.push_back(row);
+  }
+  j["sieve_table"] = table;
+  files.push_back("sieves.csv");
+}
+
+/// sub_circles.csv: q = sigma_1 - sigma_2 (vertical minus horizontal) and the particle count
+/// of each sub-circle against axial strain (Fig. 15-16).
+void write_sub_circles(const SceneDef& scene, const RunReport& report, nlohmann::ordered_json& j,
+                       StagedOutput& out, std::vector<std::string>& files)
+{
+  const std::vector<double>& radii = scene.output.sub_circle_radii;
+  std::ofstream c = open(out.path("sub_circles.csv"));
+  c << "stage,axial_strain_percent";
+  for (std::size_t k = 0; k < radii.size(); ++k)
+    c << ",q_" << k + 1 << "_mpa,sigma_1_" << k + 1 << "_mpa,sigma_2_" << k + 1 << "_mpa,n_"
+      << k + 1;
+  c << '\n';
+  for (const SubCircleSample& x : report.sub_circles)
+  {
+    c << report.stages[static_cast<std::size_t>(x.stage)].name << ',' << x.axial_strain * 100.0;
+    for (std::size_t k = 0; k < x.stress.size(); ++k)
+      c << ',' << (x.stress[k](1, 1) - x.stress[k](0, 0)) * 1e-6 << ',' << x.stress[k](1, 1) * 1e-6
+        << ',' << x.stress[k](0, 0) * 1e-6 << ',' << x.n_particles[k];
+    c << '\n';
+  }
+  nlohmann::ordered_json circles = nlohmann::ordered_json::array();
+  for (std::size_t k = 0; k < radii.size(); ++k)
+    circles.push_back({{"index", k + 1}, {"radius_fraction", radii[k]}});
+  j["sub_circles"] = circles;
+  files.push_back("sub_circles.csv");
+}
+
+/// trajectories.csv: every particle's centroid at each trajectory frame (Fig. 17), with its
+/// fate (intact, broke, fragment).
+void write_trajectories(const RunReport& report, nlohmann::ordered_json& j, StagedOutput& out,
+                        std::vector<std::string>& files)
+{
+  std::ofstream c = open(out.path("trajectories.csv"));
+  c << "stage,path,fate,axial_strain_percent,x_m,y_m\n";
+  int n_paths = 0, broke = 0, fragments = 0;
+  for (std::size_t first = 0; first < report.trajectory_frames.size();)
+  {
+    const int stage = report.trajectory_frames[first].stage;
+    std::size_t last = first;
+    while (last < report.trajectory_frames.size() && report.trajectory_frames[last].stage == stage)
+      ++last;
+    const std::vector<TrajectoryFrame> frames(report.trajectory_frames.begin() + first,
+                                              report.trajectory_frames.begin() + last);
+    for (const Trajectory& t : trajectories(frames))
+    {
+      const char* fate = t.fate == TrajectoryFate::intact  ? "intact"
+                         : t.fate == TrajectoryFate::broke ? "broke"
+                                                           : "fragment";
+      broke += t.fate == TrajectoryFate::broke;
+      fragments += t.fate == TrajectoryFate::fragment;
+      for (std::size_t k = 0; k < t.position.size(); ++k)
+        c << report.stages[static_cast<std::size_t>(stage)].name << ',' << n_paths << ',' << fate
+          << ',' << t.axial_strain[k] * 100.0 << ',' << t.position[k].x() << ','
+          << t.position[k].y() << '\n';
+      ++n_paths;
+    }
+    first = last;
+  }
+  j["trajectories"] = {{"frames", report.trajectory_frames.size()},
+                       {"paths", n_paths},
+                       {"broke", broke},
+                       {"fragments", fragments}};
+  files.push_back("trajectories.csv");
 }
 } // namespace
 
@@ -194,6 +338,7 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         o["peak_deviatoric_stress_mpa"] = sh.peak_deviatoric * 1e-6;
         o["axial_strain_at_peak_percent"] = sh.axial_strain_at_peak * 100.0;
         o["max_friction_angle_deg"] = sh.max_friction_angle * kDeg;
+        o["max_stress_ratio"] = max_stress_ratio(report.samples, static_cast<int>(k));
         o["residual_deviatoric_stress_mpa"] = sh.residual_deviatoric * 1e-6;
         o["residual_friction_angle_deg"] = sh.residual_friction_angle * kDeg;
         o["max_contraction_percent"] = sh.max_volumetric_strain * 100.0;
@@ -237,6 +382,14 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         << ',' << x.n_cracked << ',' << x.n_broken << '\n';
   }
 
+  std::vector<std::string> files{"summary.json"};
+  if (!report.final_shapes.empty())
+    write_size_distribution(scene.output, report, j, out, files);
+  if (!report.sub_circles.empty())
+    write_sub_circles(scene, report, j, out, files);
+  if (!report.trajectory_frames.empty())
+    write_trajectories(report, j, out, files);
+
   if (!report.networks.empty())
   {
     // The paper's force classes (Fig. 21): weak <= 7 kN, moderate 7-50 kN, strong > 50 kN.
@@ -271,7 +424,6 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     j["substitutions"] = report.dem_substitutions;
   j["wall_time_s"] = report.wall_seconds;
 
-  std::vector<std::string> files{"summary.json"};
   if (scene.output.polygons)
   {
     write_particles_csv(set, out.path("particles.csv"));
@@ -338,6 +490,23 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     }
     else
       std::fprintf(stderr, "rubble: warning: no biaxial plot: %s\n", failure.c_str());
+  }
+  if (scene.output.plots && !report.final_shapes.empty())
+  {
+    // psd.png, sub_circles.png, trajectories.png, breakage.png: each made when its CSV exists.
+    const std::string failure = run_plot_script("plot_breakage.py", out.staging_dir());
+    if (failure.empty())
+    {
+      files.push_back("psd.png");
+      if (!report.sub_circles.empty())
+        files.push_back("sub_circles.png");
+      if (!report.trajectory_frames.empty())
+        files.push_back("trajectories.png");
+      if (report.crack_solver_built)
+        files.push_back("breakage.png");
+    }
+    else
+      std::fprintf(stderr, "rubble: warning: no breakage plots: %s\n", failure.c_str());
   }
   j["files"] = files;
   std::ofstream f = open(out.path("summary.json"));

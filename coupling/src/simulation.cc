@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <map>
 #include <memory>
 
 namespace rubble
@@ -67,6 +69,63 @@ NetworkSnapshot network_of(const DemEngine& dem, int stage, double axial_strain)
     }
   return n;
 }
+/// The stresses in the sub-circles now: concentric with the sample's boundary, radii as
+/// fractions of its equivalent radius, the solid fraction the boundary's. `areas_by_id`
+/// caches the particles' areas (they change only by breakage, which makes new ids).
+SubCircleSample sub_circles_of(const DemEngine& dem, int stage, double axial_strain,
+                               const std::vector<double>& fractions, double thickness,
+                               std::map<ParticleId, double>& areas_by_id)
+{
+  SubCircleSample s;
+  s.stage = stage;
+  s.axial_strain = axial_strain;
+  const BoundaryState b = dem.boundary_state();
+  std::vector<ParticleState> states;
+  dem.particle_states(states);
+  std::vector<ContactLoad> loads;
+  dem.contact_loads(loads);
+  std::vector<Mat2> moments;
+  contact_moments(states, loads, moments);
+  std::vector<Vec2> centroids;
+  std::vector<double> areas;
+  std::vector<Mat2> free_moments;
+  for (std::size_t k = 0; k < states.size(); ++k)
+    if (!states[k].fixed)
+    {
+      centroids.push_back(states[k].position);
+      auto [it, fresh] = areas_by_id.try_emplace(states[k].id, 0.0);
+      if (fresh)
+        it->second = dem.shape(states[k].id).area();
+      areas.push_back(it->second);
+      free_moments.push_back(moments[k]);
+    }
+  const double radius = std::sqrt(b.area / M_PI);
+  const double solid_fraction = b.area > 0.0 ? b.solid_area / b.area : 0.0;
+  for (double f : fractions)
+  {
+    int n = 0;
+    s.stress.push_back(sub_circle_stress(centroids, areas, free_moments, b.centre, f * radius,
+                                         solid_fraction, thickness, &n));
+    s.n_particles.push_back(n);
+  }
+  return s;
+}
+
+TrajectoryFrame trajectory_frame_of(const DemEngine& dem, int stage, double axial_strain)
+{
+  TrajectoryFrame f;
+  f.stage = stage;
+  f.axial_strain = axial_strain;
+  std::vector<ParticleState> states;
+  dem.particle_states(states);
+  for (const ParticleState& st : states)
+    if (!st.fixed)
+    {
+      f.ids.push_back(st.id);
+      f.positions.push_back(st.position);
+    }
+  return f;
+}
 } // namespace
 
 RunReport Simulation::run(const ProgressFn& progress)
@@ -111,10 +170,25 @@ RunReport Simulation::run(const ProgressFn& progress)
       std::size_t next = 0;
       std::vector<double> wanted = scene_.output.force_network_strains;
       std::sort(wanted.begin(), wanted.end());
+      const OutputDef& o = scene_.output;
+      double next_frame = 0.0; // axial strain of the next trajectory frame
+      double last_strain = -1.0;
+      std::map<ParticleId, double> areas_by_id;
       auto on_sample = [&](const StageSample& x)
       {
         if (scene_.stages[k].type != StageType::biaxial_shear)
           return;
+        const int stage = static_cast<int>(k);
+        last_strain = x.axial_strain;
+        if (!o.sub_circle_radii.empty())
+          report.sub_circles.push_back(sub_circles_of(
+              *dem, stage, x.axial_strain, o.sub_circle_radii, scene_.dem.thickness, areas_by_id));
+        if (o.trajectory_strain_step > 0.0 && x.axial_strain >= next_frame)
+        {
+          report.trajectory_frames.push_back(trajectory_frame_of(*dem, stage, x.axial_strain));
+          while (next_frame <= x.axial_strain)
+            next_frame += o.trajectory_strain_step;
+        }
         if (next < wanted.size() && x.axial_strain >= wanted[next])
         {
           while (next < wanted.size() && x.axial_strain >= wanted[next])
@@ -123,6 +197,12 @@ RunReport Simulation::run(const ProgressFn& progress)
         }
       };
       report.stages.push_back(runner.run(static_cast<int>(k), report.samples, progress, on_sample));
+      // The trajectories end with the stage.
+      if (o.trajectory_strain_step > 0.0 && !report.trajectory_frames.empty() &&
+          report.trajectory_frames.back().stage == static_cast<int>(k) &&
+          report.trajectory_frames.back().axial_strain < last_strain)
+        report.trajectory_frames.push_back(
+            trajectory_frame_of(*dem, static_cast<int>(k), last_strain));
     }
     std::vector<ParticleState> states;
     dem->particle_states(states);

@@ -59,6 +59,9 @@ std::string read(const fs::path& p)
 }
 
 const std::string kQuickstart = std::string(RUBBLE_EXAMPLES) + "/quickstart.toml";
+/// A scene that only generates particles (no stages): fast enough for every CLI test.
+const std::string kGenerateOnly =
+    std::string(RUBBLE_EXAMPLES) + "/../tests/data/generate_only.toml";
 } // namespace
 
 TEST(Cli, CheckAcceptsTheQuickstart)
@@ -94,7 +97,7 @@ TEST(Cli, FailedRunWritesNothingUnderOut)
     EXPECT_EQ(e.path().filename(), "bad.toml") << e.path();
 
   // A scene that is valid but fails while running (no room to place the particles).
-  const Result crowded = rubble("run " + kQuickstart + " --out " + (d / "out").string() +
+  const Result crowded = rubble("run " + kGenerateOnly + " --out " + (d / "out").string() +
                                 " --set particles.region_diameter_m=0.3");
   EXPECT_EQ(crowded.status, 2) << crowded.output;
   EXPECT_NE(crowded.output.find("could not place"), std::string::npos) << crowded.output;
@@ -105,7 +108,7 @@ TEST(Cli, FailedRunWritesNothingUnderOut)
 TEST(Cli, RunWritesSummaryAndPolygons)
 {
   const fs::path d = temp_dir("run");
-  const Result r = rubble("run " + kQuickstart + " --out " + (d / "out").string() +
+  const Result r = rubble("run " + kGenerateOnly + " --out " + (d / "out").string() +
                           " --set particles.count=40 --set output.plots=false");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::string summary = read(d / "out" / "summary.json");
@@ -128,10 +131,10 @@ TEST(Cli, SameSeedSameParticles)
 {
   const fs::path d = temp_dir("determinism");
   const std::string common = " --set particles.count=60 --set output.plots=false";
-  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "a").string() + common).status, 0);
-  ASSERT_EQ(rubble("run " + kQuickstart + " --out " + (d / "b").string() + common).status, 0);
+  ASSERT_EQ(rubble("run " + kGenerateOnly + " --out " + (d / "a").string() + common).status, 0);
+  ASSERT_EQ(rubble("run " + kGenerateOnly + " --out " + (d / "b").string() + common).status, 0);
   ASSERT_EQ(
-      rubble("run " + kQuickstart + " --out " + (d / "c").string() + common + " --set seed=99")
+      rubble("run " + kGenerateOnly + " --out " + (d / "c").string() + common + " --set seed=99")
           .status,
       0);
   EXPECT_EQ(read(d / "a" / "particles.csv"), read(d / "b" / "particles.csv"));

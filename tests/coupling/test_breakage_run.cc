@@ -5,6 +5,7 @@
 #include "rubble/io/scene_reader.h"
 #include "rubble/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <gtest/gtest.h>
@@ -53,5 +54,25 @@ TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
     EXPECT_GE(x.n_broken, 0);
   }
   EXPECT_EQ(r.samples.back().n_broken, r.breakage.broken);
+
+  // The breakage measures: grains broke, so the sample sieves finer (Bg > 0), the paths of
+  // the grains that broke end early, and the sub-circles are sampled with every shear sample.
+  EXPECT_GT(sieve_analysis(sieved_grains(r.particles.shapes), sieved_grains(r.final_shapes),
+                           scene.output.sieve_sizes)
+                .marsal_bg,
+            0.0);
+  int broke = 0, fragments = 0;
+  for (const Trajectory& t : trajectories(r.trajectory_frames))
+  {
+    broke += t.fate == TrajectoryFate::broke;
+    fragments += t.fate == TrajectoryFate::fragment;
+  }
+  EXPECT_GT(broke, 0);
+  EXPECT_LE(broke, r.breakage.broken);
+  EXPECT_GE(fragments, 2 * broke);
+  const int shear = static_cast<int>(r.stages.size()) - 1;
+  const auto n_shear = std::count_if(r.samples.begin(), r.samples.end(),
+                                     [&](const StageSample& x) { return x.stage == shear; });
+  EXPECT_EQ(static_cast<long>(r.sub_circles.size()), static_cast<long>(n_shear));
   EXPECT_EQ(r.samples.back().n_particles, static_cast<int>(r.final_shapes.size()));
 }

@@ -190,6 +190,20 @@ struct OutputDef
   bool plots = true;    ///< write PNG plots (needs Debian's python3-matplotlib)
   /// Axial strains (1) of a biaxial shear at which the contact-force network is written.
   std::vector<double> force_network_strains{0.0, 0.05, 0.10, 0.15};
+  /// m, apertures of the sieve set for the sieve analysis at the start and end of a run and
+  /// Marsal's breakage factor Bg (in 2D: area as mass, equivalent-circle diameter as size).
+  /// Default: the ISO 565 R20/3 principal sizes from 63 mm down to 4 mm (ratio sqrt 2),
+  /// which bracket the paper's 35-57 mm grains and their fragments down to the breakage
+  /// floor (BreakageDef::min_diameter, 5 mm). Empty: no sieve analysis.
+  std::vector<double> sieve_sizes{0.063,  0.045, 0.0315, 0.0224, 0.016,
+                                  0.0112, 0.008, 0.0056, 0.004};
+  /// 1, radii of the concentric sub-circles (fractions of the sample's equivalent radius
+  /// sqrt(area / pi), centred on the sample's centroid) whose average stress is sampled with
+  /// the curves of a biaxial shear (the paper's Fig. 15-16). Empty: none.
+  std::vector<double> sub_circle_radii{0.2, 0.4, 0.6, 0.8, 1.0};
+  /// 1, axial strain between two frames of the particle trajectories of a biaxial shear
+  /// (Fig. 17); the last frame is the end of the stage. 0: no trajectories.
+  double trajectory_strain_step = 0.01;
 };
 
 struct SceneDef

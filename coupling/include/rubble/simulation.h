@@ -10,6 +10,7 @@
 ///  4. the RunReport holds everything the writers in adapters/ need.
 
 #include "rubble/backend_registry.h"
+#include "rubble/breakage_measures.h"
 #include "rubble/particle_set.h"
 #include "rubble/scene_def.h"
 #include "rubble/stage_runner.h"
@@ -51,6 +52,11 @@ struct RunReport
   std::vector<StageSample> samples; ///< measured every kCheckInterval cycles
   std::vector<StageReport> stages;
   std::vector<NetworkSnapshot> networks; ///< at OutputDef::force_network_strains
+  /// Biaxial shear: the stress in the sub-circles (OutputDef::sub_circle_radii) with every
+  /// sample, and the particles' centroids every OutputDef::trajectory_strain_step and at the
+  /// end of the stage.
+  std::vector<SubCircleSample> sub_circles;
+  std::vector<TrajectoryFrame> trajectory_frames;
   std::int64_t dem_cycles = 0;
   double time_step = 0.0;    ///< s
   double solid_area = 0.0;   ///< m^2, sum of particle areas

@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""Plots of a run's breakage measures, each made when its CSV exists:
+
+  psd.png           particle size distribution at the start and end, with the sieve set and
+                    Marsal's Bg (the paper's Fig. 18)            from psd.csv, sieves.csv
+  sub_circles.png   deviatoric stress in the concentric sub-circles against axial strain,
+                    with the whole assembly's (Fig. 15-16)        from sub_circles.csv
+  trajectories.png  particle centroid paths over the shear, the particles that broke and
+                    the fragments marked (Fig. 17)                from trajectories.csv
+  breakage.png      percentage of broken particles and number of cracked particles against
+                    axial strain (Fig. 24)                        from curves.csv (breakage runs)
+
+Usage: plot_breakage.py RESULTS_DIR   (reads summary.json and the CSVs above)
+"""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def rows_of(folder, name):
+    path = os.path.join(folder, name)
+    if not os.path.exists(path):
+        return None
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def shear_rows(folder):
+    rows = rows_of(folder, "curves.csv") or []
+    return [r for r in rows if "shear" in r["stage"]]
+
+
+def plot_psd(folder, summary):
+    rows = rows_of(folder, "psd.csv")
+    if not rows:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    for state, style in (("start", dict(color="0.3", lw=1.6)),
+                         ("end", dict(color="tab:red", lw=1.2, ls="--"))):
+        d = [float(r["diameter_mm"]) for r in rows if r["state"] == state]
+        p = [float(r["passing_percent"]) for r in rows if r["state"] == state]
+        if d:
+            # A step curve through zero: passing rises at each grain's size.
+            ax.step([d[0]] + d, [0.0] + p, where="post", label=f"{state} ({len(d)} particles)",
+                    **style)
+    sieves = rows_of(folder, "sieves.csv") or []
+    for r in sieves:
+        if float(r["sieve_mm"]) > 0:
+            ax.axvline(float(r["sieve_mm"]), color="0.85", lw=0.8, zorder=0)
+    ax.set_xscale("log")
+    ax.set_xlabel("equivalent-circle diameter (mm); grey lines: sieve set")
+    ax.set_ylabel("mass (area) passing (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(True, alpha=0.3, which="both")
+    title = (summary.get("title") or "") + " — particle size distribution"
+    if "marsal_bg" in summary:
+        title += f"\nMarsal's Bg = {summary['marsal_bg']:.2f} %"
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "psd.png"), dpi=130)
+    plt.close(fig)
+
+
+def plot_sub_circles(folder, summary):
+    rows = rows_of(folder, "sub_circles.csv")
+    if not rows:
+        return
+    circles = summary.get("sub_circles", [])
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    ea = [float(r["axial_strain_percent"]) for r in rows]
+    cmap = plt.get_cmap("viridis")
+    for k, c in enumerate(circles):
+        i = c["index"]
+        ax.plot(ea, [float(r[f"q_{i}_mpa"]) for r in rows], lw=1.0,
+                color=cmap(k / max(1, len(circles) - 1)),
+                label=f"{i}: r = {c['radius_fraction']:.2f} R")
+    whole = shear_rows(folder)
+    if whole:
+        ax.plot([float(r["axial_strain_percent"]) for r in whole],
+                [float(r["deviatoric_mpa"]) for r in whole], "k--", lw=0.9,
+                label="assembly (boundary)")
+    ax.set_xlabel("axial strain of the assembly (%)")
+    ax.set_ylabel("deviatoric stress q = σ1 − σ2 (MPa)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, title="sub-circle (R: sample radius)", title_fontsize=7)
+    ax.set_title((summary.get("title") or "") + " — stress in concentric sub-circles", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "sub_circles.png"), dpi=130)
+    plt.close(fig)
+
+
+def plot_trajectories(folder, summary):
+    rows = rows_of(folder, "trajectories.csv")
+    if not rows:
+        return
+    from matplotlib.collections import LineCollection
+
+    paths = {}
+    for r in rows:
+        paths.setdefault((r["stage"], r["path"]), (r["fate"], []))[1].append(
+            (float(r["x_m"]), float(r["y_m"])))
+    style = {"intact": ("0.55", 0.5), "fragment": ("tab:orange", 0.9), "broke": ("tab:red", 1.6)}
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    counts = {}
+    for fate in ("intact", "fragment", "broke"):
+        segs = [p for f, p in paths.values() if f == fate and len(p) > 1]
+        counts[fate] = sum(1 for f, _ in paths.values() if f == fate)
+        colour, width = style[fate]
+        ax.add_collection(LineCollection(segs, colors=colour, linewidths=width,
+                                         label=f"{fate} ({counts[fate]})"))
+        if fate == "broke":
+            # Where each particle that broke was last seen whole.
+            ends = [p[-1] for f, p in paths.values() if f == fate]
+            if ends:
+                ax.plot([e[0] for e in ends], [e[1] for e in ends], "x", color="tab:red", ms=5)
+    ax.autoscale_view()
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title((summary.get("title") or "") + "\ncentroid paths over the shear "
+                 "(×: last seen before breaking)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "trajectories.png"), dpi=130)
+    plt.close(fig)
+
+
+def plot_breakage(folder, summary):
+    if "n_broken" not in summary:
+        return
+    rows = shear_rows(folder)
+    if not rows:
+        return
+    n0 = summary["particles"]["count"]
+    ea = [float(r["axial_strain_percent"]) for r in rows]
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    ax.plot(ea, [100.0 * float(r["n_broken"]) / n0 for r in rows], color="tab:red",
+            label="broken (% of the particles generated)")
+    ax.set_xlabel("axial strain (%)")
+    ax.set_ylabel("broken particles (%)", color="tab:red")
+    ax2 = ax.twinx()
+    ax2.plot(ea, [float(r["n_cracked"]) for r in rows], color="tab:blue",
+             label="cracked (alive, with a crack)")
+    ax2.set_ylabel("number of cracked particles", color="tab:blue")
+    ax.grid(True, alpha=0.3)
+    lines = ax.get_lines() + ax2.get_lines()
+    ax.legend(lines, [l.get_label() for l in lines], loc="upper left", fontsize=8)
+    ax.set_title((summary.get("title") or "") + " — breakage against axial strain", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "breakage.png"), dpi=130)
+    plt.close(fig)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    folder = sys.argv[1]
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    plot_psd(folder, summary)
+    plot_sub_circles(folder, summary)
+    plot_trajectories(folder, summary)
+    plot_breakage(folder, summary)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
