@@ -23,6 +23,20 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+
+
+def save(fig, folder, name):
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=130)
+    plt.close(fig)
+
+def plain_log_ticks(ax):
+    """Diameters as 20, 30, 40 rather than 2x10^1 on a log axis."""
+    from matplotlib.ticker import FuncFormatter
+
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+
 def rows_of(folder, name):
     path = os.path.join(folder, name)
     if not os.path.exists(path):
@@ -54,6 +68,7 @@ def plot_psd(folder, summary):
         if float(r["sieve_mm"]) > 0:
             ax.axvline(float(r["sieve_mm"]), color="0.85", lw=0.8, zorder=0)
     ax.set_xscale("log")
+    plain_log_ticks(ax)
     ax.set_xlabel("equivalent-circle diameter (mm); grey lines: sieve set")
     ax.set_ylabel("mass (area) passing (%)")
     ax.set_ylim(0, 100)
@@ -63,9 +78,7 @@ def plot_psd(folder, summary):
         title += f"\nMarsal's Bg = {summary['marsal_bg']:.2f} %"
     ax.set_title(title, fontsize=9)
     ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "psd.png"), dpi=130)
-    plt.close(fig)
+    save(fig, folder, "psd.png")
 
 
 def plot_sub_circles(folder, summary):
@@ -91,9 +104,7 @@ def plot_sub_circles(folder, summary):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, title="sub-circle (R: sample radius)", title_fontsize=7)
     ax.set_title((summary.get("title") or "") + " — stress in concentric sub-circles", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "sub_circles.png"), dpi=130)
-    plt.close(fig)
+    save(fig, folder, "sub_circles.png")
 
 
 def plot_trajectories(folder, summary):
@@ -127,9 +138,7 @@ def plot_trajectories(folder, summary):
     ax.legend(loc="lower left", fontsize=8)
     ax.set_title((summary.get("title") or "") + "\ncentroid paths over the shear "
                  "(×: last seen before breaking)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "trajectories.png"), dpi=130)
-    plt.close(fig)
+    save(fig, folder, "trajectories.png")
 
 
 def plot_breakage(folder, summary):
@@ -153,9 +162,7 @@ def plot_breakage(folder, summary):
     lines = ax.get_lines() + ax2.get_lines()
     ax.legend(lines, [l.get_label() for l in lines], loc="upper left", fontsize=8)
     ax.set_title((summary.get("title") or "") + " — breakage against axial strain", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "breakage.png"), dpi=130)
-    plt.close(fig)
+    save(fig, folder, "breakage.png")
 
 
 def main():

@@ -891,12 +891,13 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                 "axial strains of a biaxial shear at which the contact-force network is written");
             o.reals("sieve_sizes_mm", s.output.sieve_sizes, kMillimetre, positive(),
                     "sieve set of the size distribution at start and end and of Marsal's "
-                    "breakage factor Bg (2D: area as mass, equivalent-circle diameter as size)");
+                    "breakage factor Bg (2D: area as mass, equivalent-circle diameter as "
+                    "size; default ISO 565 R20/3, 63 to 4 mm; empty: none)");
             o.reals("sub_circle_radius_fractions", s.output.sub_circle_radii, kOne,
                     open_closed(0.0, 1.0),
                     "radii of concentric sub-circles, fractions of the sample's equivalent "
                     "radius, whose average stress is written with the shear curves");
-            o.real("trajectory_strain_step_percent", s.output.trajectory_strain_step, kPercent,
+            o.real("trajectory_step_percent", s.output.trajectory_strain_step, kPercent,
                    closed(0.0, 100.0),
                    "axial strain between frames of the particle trajectories (0: none)");
           });

@@ -299,3 +299,19 @@ TEST(SceneReference, ListsEveryKeyWithItsStructDefault)
   EXPECT_NE(line.find(expected.str()), std::string::npos) << line;
   EXPECT_NE(ref.find("(only for: hydrostatic)"), std::string::npos);
 }
+
+TEST(SceneReader, BreakageOutputKeys)
+{
+  const SceneDef s = read_scene_string("[output]\nsieve_sizes_mm = [50, 10]\n"
+                                       "sub_circle_radius_fractions = [0.5]\n"
+                                       "trajectory_step_percent = 2\n",
+                                       "s.toml");
+  EXPECT_EQ(s.output.sieve_sizes, (std::vector<double>{0.050, 0.010}));
+  EXPECT_EQ(s.output.sub_circle_radii, (std::vector<double>{0.5}));
+  EXPECT_DOUBLE_EQ(s.output.trajectory_strain_step, 0.02);
+  const Error big = error_of("[output]\nsub_circle_radius_fractions = [0.5, 1.5]\n");
+  EXPECT_EQ(big.where(), "s.toml:2:37");
+  EXPECT_NE(big.problem().find("outside the allowed range (0, 1]"), std::string::npos);
+  const Error zero = error_of("[output]\nsieve_sizes_mm = [0]\n");
+  EXPECT_NE(zero.problem().find("'output.sieve_sizes_mm'"), std::string::npos) << zero.problem();
+}
