@@ -12,6 +12,7 @@ add_library(rubble_core
   src/dem_engine.cc
   src/crack_solver.cc
   src/pile_measures.cc
+  src/breakage_measures.cc
 )
 target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rubble_core PUBLIC Eigen3::Eigen PRIVATE rubble_warnings)
