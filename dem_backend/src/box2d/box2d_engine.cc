@@ -14,9 +14,13 @@ namespace
 {
 constexpr const char* kWhere = "dem (box2d engine)";
 
-/// Steps between two searches of the rubber ring's boundary particles (as the polygon
-/// engine). Reason: in 10 steps a particle moves far less than its size.
-constexpr int kRingRefreshSteps = 10;
+/// Steps between two searches of the rubber ring's boundary particles: the stage runner's
+/// check interval, as in the polygon engine. Reason: in 25 steps a particle moves far less
+/// than its size; and with 10 the 25-step stress averages held 2 or 3 refreshes in turn,
+/// which showed on the BD 1 MPa sample as samples alternating between 0.88 and 1.12 MPa
+/// (their mean was the servo's 1.00 MPa, but no sample came within the hydrostatic stage's
+/// 1 % tolerance).
+constexpr int kRingRefreshSteps = 25;
 
 /// Shortest edge of a fixture, Box2D units. Reason: b2PolygonShape::Set welds vertices
 /// closer than 0.5 b2_linearSlop, which would silently change the shape; we refuse instead.
@@ -131,11 +135,11 @@ struct Box2dEngine::Impl final : public b2ContactListener
 
   BoundaryType boundary = BoundaryType::none;
   Mat2 gradient = Mat2::Zero();
-  std::vector<unsigned char> on_ring;
-  std::vector<Vec2> ring_normal, ring_polygon;
-  /// m, how far each boundary particle lags behind its prescribed normal position (the
-  /// ring's spring extension), and N, the ring's normal force on it in the last step.
-  std::vector<double> ring_lag, ring_force;
+  std::vector<unsigned char> on_ring, was_on_ring;
+  std::vector<Vec2> ring_polygon;
+  /// m, how far each boundary particle lags behind its prescribed position (the ring's
+  /// spring extension), and N, the ring's force on it in the last step.
+  std::vector<Vec2> ring_lag, ring_force;
   Vec2 ring_centre{0.0, 0.0};
   int steps_since_ring = 0;
   std::uint32_t walls[4] = {0, 0, 0, 0};
@@ -323,9 +327,9 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
     s.vertex_count.push_back(0);
     s.contact_force.emplace_back(0.0, 0.0);
     s.on_ring.push_back(0);
-    s.ring_normal.emplace_back(0.0, 0.0);
-    s.ring_lag.push_back(0.0);
-    s.ring_force.push_back(0.0);
+    s.was_on_ring.push_back(0);
+    s.ring_lag.emplace_back(0.0, 0.0);
+    s.ring_force.emplace_back(0.0, 0.0);
   }
   const MaterialDef& m = s.def.materials[static_cast<std::size_t>(def.material)];
   b2BodyDef bd;
@@ -359,7 +363,8 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   s.area[i] = shape.area();
   s.mass_si[i] = m.density * shape.area() * s.def.dem.thickness;
   s.on_ring[i] = 0;
-  s.ring_lag[i] = s.ring_force[i] = 0.0;
+  s.ring_lag[i].setZero();
+  s.ring_force[i].setZero();
   s.contact_force[i].setZero();
   s.vertex_begin[i] = static_cast<std::uint32_t>(s.local_vertices.size());
   s.vertex_count[i] = static_cast<std::uint32_t>(shape.n_vertices());
@@ -527,20 +532,19 @@ void Box2dEngine::step(int n_cycles)
 
 void Box2dEngine::Impl::drive_ring()
 {
-  // Each boundary particle follows its prescribed normal motion on a spring of k_n and a
-  // critical damper (see the header); along the ring it is free.
+  // Each boundary particle follows its prescribed motion, the homogeneous velocity field of
+  // the gradient in both directions (as in the polygon engine), on a spring of k_n and a
+  // critical damper (see the header). Its rotation stays free.
   const double k = def.dem.normal_stiffness;
   for (std::uint32_t i = 0; i < alive.size(); ++i)
   {
     if (!alive[i] || !on_ring[i] || fixed[i])
       continue;
-    const Vec2& n = ring_normal[i];
-    const double v_target = (gradient * (position(i) - ring_centre)).dot(n);
-    const double dv = v_target - velocity(i).dot(n);
+    const Vec2 dv = gradient * (position(i) - ring_centre) - velocity(i);
     ring_lag[i] += dv * dt;
-    const double f = k * ring_lag[i] + 2.0 * std::sqrt(k * mass_si[i]) * dv;
+    const Vec2 f = k * ring_lag[i] + 2.0 * std::sqrt(k * mass_si[i]) * dv;
     ring_force[i] = f;
-    const Vec2 fb = f * n * units.force();
+    const Vec2 fb = f * units.force();
     body[i]->ApplyForceToCenter(b2Vec2(static_cast<float>(fb.x()), static_cast<float>(fb.y())),
                                 true);
   }
@@ -615,12 +619,13 @@ Mat2 Box2dEngine::Impl::stress_sum() const
   Mat2 sum = Mat2::Zero();
   if (boundary == BoundaryType::rubber_ring)
   {
-    // The stress the ring applies, as in the polygon engine: its reaction R_p on each
-    // boundary particle, here the spring force along the normal (in equilibrium it balances
-    // the normal part of the contact forces, -(f_p . n_p) n_p, the polygon engine's R_p).
+    // The stress the ring applies, as in the polygon engine: sum over boundary particles p
+    // of (x_p - c) (x) R_p, with R_p = -f_p the reaction to the contact forces f_p on p
+    // (Love-Weber on the boundary, from the PostSolve impulses). The ring's springs balance
+    // f_p up to the boundary particles' inertia, which the 25-step average removes.
     for (std::uint32_t i = 0; i < alive.size(); ++i)
       if (alive[i] && !fixed[i] && on_ring[i])
-        sum += (position(i) - ring_centre) * (ring_force[i] * ring_normal[i]).transpose();
+        sum -= (position(i) - ring_centre) * contact_force[i].transpose();
     return sum;
   }
   if (boundary == BoundaryType::servo_walls)
@@ -703,7 +708,7 @@ DemDiagnostics Box2dEngine::diagnostics() const
       if (s.def.effects.gravity)
         f += m * s.def.effects.gravity->acceleration;
       if (s.on_ring[i])
-        f += s.ring_force[i] * s.ring_normal[i];
+        f += s.ring_force[i];
       resultant += f.norm();
     }
   if (n_free > 0)
@@ -819,6 +824,7 @@ void Box2dEngine::set_boundary(BoundaryType type)
       }
     const double d_mean = diameter_sum / n_free, m_mean = mass_sum / n_free;
     const double face[4] = {y1 - y0, y1 - y0, x1 - x0, x1 - x0};
+    const double across[4] = {x1 - x0, x1 - x0, y1 - y0, y1 - y0};
     const double inner[4] = {x0, x1, y0, y1};
     for (int k = 0; k < 4; ++k)
     {
@@ -835,8 +841,9 @@ void Box2dEngine::set_boundary(BoundaryType type)
         f->SetFilterData(filter);
       }
       const double grains = std::max(1.0, face[k] / d_mean);
+      const double chain = std::max(1.0, across[k] / d_mean);
       const double mass = grains * m_mean;
-      s.wall_stiffness[k] = grains * s.def.dem.normal_stiffness;
+      s.wall_stiffness[k] = grains * s.def.dem.normal_stiffness / chain;
       s.wall_damping[k] = 2.0 * std::sqrt(s.wall_stiffness[k] * mass);
       wb->SetType(b2_dynamicBody);
       wb->SetFixedRotation(true);
@@ -865,6 +872,7 @@ void Box2dEngine::Impl::update_ring()
   std::vector<Vec2>& v = ring_polygon; // scratch until rebuilt below
   for (std::uint32_t i = 0; i < alive.size(); ++i)
   {
+    was_on_ring[i] = on_ring[i];
     on_ring[i] = 0;
     if (!alive[i] || fixed[i])
       continue;
@@ -878,10 +886,21 @@ void Box2dEngine::Impl::update_ring()
   convex_hull(hull_points, hull, hull_order);
   for (std::size_t h : hull)
     on_ring[hull_owner[h]] = 1;
-  // A particle that leaves the ring forgets its spring; one that stays keeps its lag.
+  // A particle that leaves the ring forgets its spring; one that stays keeps its lag; one
+  // that joins starts with the spring that balances the contact forces it carries (the
+  // reaction a prescribed particle would feel), so that a refresh does not jolt the ring.
+  const double stiffness = def.dem.normal_stiffness;
   for (std::uint32_t i = 0; i < alive.size(); ++i)
     if (!on_ring[i])
-      ring_lag[i] = ring_force[i] = 0.0;
+    {
+      ring_lag[i].setZero();
+      ring_force[i].setZero();
+    }
+    else if (!was_on_ring[i])
+    {
+      ring_force[i] = -contact_force[i];
+      ring_lag[i] = ring_force[i] / stiffness;
+    }
 
   // The boundary: the convex polygon through the boundary particles' centres.
   hull_points.clear();
@@ -911,25 +930,6 @@ void Box2dEngine::Impl::update_ring()
     m += c * (p + q);
   }
   ring_centre = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
-
-  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
-  // the radial direction for the others.
-  for (std::uint32_t i = 0; i < alive.size(); ++i)
-    if (alive[i] && on_ring[i])
-    {
-      const Vec2 r = position(i) - ring_centre;
-      ring_normal[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
-    }
-  for (std::size_t k = 0; k < n && n >= 3; ++k)
-  {
-    const Vec2& prev = ring_polygon[(k + n - 1) % n];
-    const Vec2& here = ring_polygon[k];
-    const Vec2& next = ring_polygon[(k + 1) % n];
-    const Vec2 e1 = here - prev, e2 = next - here;
-    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
-    if (bisector.norm() > 0.0)
-      ring_normal[hull_owner[hull[k]]] = bisector / bisector.norm();
-  }
 }
 
 void Box2dEngine::Impl::drive_walls()
