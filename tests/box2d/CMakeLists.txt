@@ -5,3 +5,5 @@ target_compile_definitions(test_crosscheck PRIVATE
   RUBBLE_CROSSCHECK_EXE="$<TARGET_FILE:rubble-crosscheck>"
   RUBBLE_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
 add_dependencies(test_crosscheck rubble-crosscheck)
+# The boundaries driven by the stage runner (small samples), and inelastic impacts.
+rubble_test(test_box2d_boundaries SOURCES test_box2d_boundaries.cc LIBS rubble_dem rubble_coupling)

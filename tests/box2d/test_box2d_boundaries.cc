@@ -1,0 +1,167 @@
+// The Box2D engine's boundaries, driven by the stage runner as in `rubble run`: a small
+// sample compacted inside the rubber ring or the servo walls, then loaded hydrostatically to
+// 1 MPa, reaches that pressure, and its stress (the boundary form of Love-Weber, from the
+// contact forces on the boundary) equals the Love-Weber sum over all contacts, as the
+// average-stress theorem requires of a static assembly. And impacts are perfectly inelastic
+// (restitution 0).
+#include "rubble/dem/box2d_engine.h"
+#include "rubble/geometry/particle_generator.h"
+#include "rubble/stage_runner.h"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+using namespace rubble;
+using rubble::dem::Box2dEngine;
+using rubble::dem::Box2dEngineDef;
+
+namespace
+{
+constexpr double kPressure = 1.0e6; // Pa
+
+SceneDef small_sample_scene(BoundaryType boundary)
+{
+  SceneDef scene;
+  scene.boundary.type = boundary;
+  scene.dem.normal_stiffness = 2e8;
+  scene.dem.tangential_stiffness = 2e8;
+  scene.effects.friction = FrictionDef{0.5};
+  StageDef compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic_compaction;
+  compaction.strain_rate = 2.0;
+  compaction.target_void_ratio = 0.36; // as the BD scenes; 60 grains jam near 0.32 in walls
+  compaction.friction = 0.05;
+  compaction.max_cycles = 40000;
+  StageDef hydrostatic;
+  hydrostatic.name = "hydrostatic";
+  hydrostatic.type = StageType::hydrostatic;
+  hydrostatic.pressure = kPressure;
+  // Box2D's solver residual keeps the unbalanced-force ratio near 5e-3 (README).
+  hydrostatic.unbalanced_force_ratio = 1e-2;
+  hydrostatic.max_cycles = 40000;
+  scene.stages = {compaction, hydrostatic};
+  return scene;
+}
+
+/// The Love-Weber sum over all contacts of the last step, -(1/(A t)) sym sum (x_c - x_p) (x) f
+/// over the free particles p and their contacts c, compression positive.
+Mat2 love_weber_all_contacts(const DemEngine& e, double area, double thickness)
+{
+  std::vector<ParticleState> states;
+  e.particle_states(states);
+  std::vector<Vec2> centre(states.size() + 1024, Vec2::Zero());
+  std::vector<unsigned char> free(centre.size(), 0);
+  for (const ParticleState& s : states)
+  {
+    if (s.id.index >= centre.size())
+    {
+      centre.resize(s.id.index + 1, Vec2::Zero());
+      free.resize(s.id.index + 1, 0);
+    }
+    centre[s.id.index] = s.position;
+    free[s.id.index] = s.fixed ? 0 : 1;
+  }
+  std::vector<ContactLoad> loads;
+  e.contact_loads(loads);
+  Mat2 sum = Mat2::Zero();
+  for (const ContactLoad& l : loads)
+    if (free[l.particle.index])
+      sum += (l.point - centre[l.particle.index]) * l.force.transpose();
+  return -0.5 * (sum + sum.transpose()) / (area * thickness);
+}
+
+class Box2dBoundary : public ::testing::TestWithParam<BoundaryType>
+{
+};
+} // namespace
+
+TEST_P(Box2dBoundary, ReachesTheConfiningPressureAndMeasuresItFromTheContactForces)
+{
+  const SceneDef scene = small_sample_scene(GetParam());
+  Box2dEngine e(Box2dEngineDef::from_scene(scene));
+  Random random(5);
+  const auto types = make_shape_types(ShapeDef{}, random);
+  const auto diameters = sample_diameters({{0.035, 0.0}, {0.057, 1.0}}, 60, random);
+  PlacementDef place;
+  place.solid_fraction = 0.35;
+  for (const ConvexPolygon& p : generate_assembly(types, diameters, place, random).particles)
+    e.add_particle({p, 0, {0, 0}, 0});
+  e.set_boundary(GetParam());
+
+  StageRunner runner(e, scene);
+  std::vector<StageSample> samples;
+  const StageReport compaction = runner.run(0, samples);
+  ASSERT_TRUE(compaction.reached) << "compaction: void ratio " << compaction.void_ratio_end
+                                  << " after " << compaction.cycles << " cycles";
+  const StageReport hydro = runner.run(1, samples);
+  EXPECT_TRUE(hydro.reached) << "hydrostatic, after " << hydro.cycles << " cycles";
+  // Reason: the stage ends when both principal stresses are within its 1 % tolerance.
+  constexpr double kStageTolerance = 0.01;
+  EXPECT_NEAR(hydro.sigma_1_end, kPressure, kStageTolerance * kPressure);
+  EXPECT_NEAR(hydro.sigma_2_end, kPressure, kStageTolerance * kPressure);
+
+  // The engine's stress is the boundary form; the sum over all contacts differs from it by
+  // the interior particles' unbalanced forces times their distance to the centre, which the
+  // unbalanced-force ratio bounds. Compare single steps (assembly_stress averages the steps
+  // of the last step() call; contact_loads are the last step's).
+  e.step(1);
+  const BoundaryState b = e.boundary_state();
+  const Mat2 boundary = e.assembly_stress().tensor;
+  const Mat2 all = love_weber_all_contacts(e, b.area, scene.dem.thickness);
+  // Reason: with an unbalanced-force ratio below 1e-2 the interior's resultants are 1 % of a
+  // mean contact force each; summed over the sample as a random walk, and weighted by their
+  // distance to the centre against the boundary's, they come to a few % of the stress.
+  constexpr double kEquilibrium = 0.05;
+  EXPECT_LT(e.diagnostics().unbalanced_force_ratio, 1e-2);
+  EXPECT_NEAR(all(0, 0), boundary(0, 0), kEquilibrium * kPressure);
+  EXPECT_NEAR(all(1, 1), boundary(1, 1), kEquilibrium * kPressure);
+  EXPECT_NEAR(all(0, 1), boundary(0, 1), kEquilibrium * kPressure);
+  EXPECT_GT(boundary.trace(), 1.5 * kPressure) << "the single step carries the pressure too";
+}
+
+INSTANTIATE_TEST_SUITE_P(RingAndWalls, Box2dBoundary,
+                         ::testing::Values(BoundaryType::rubber_ring, BoundaryType::servo_walls),
+                         [](const ::testing::TestParamInfo<BoundaryType>& p)
+                         { return p.param == BoundaryType::rubber_ring ? "Ring" : "Walls"; });
+
+TEST(Box2dEngine, ImpactsArePerfectlyInelastic)
+{
+  // A square dropped from 0.1 m onto a fixed floor hits it at sqrt(2 g h); with restitution
+  // 0 it does not bounce: its upward velocity after the impact stays near zero.
+  Box2dEngineDef d;
+  d.effects.gravity = GravityDef{};
+  Box2dEngine e(d);
+  e.add_particle({ConvexPolygon({{-1, -0.2}, {1, -0.2}, {1, 0}, {-1, 0}}), 0, {0, 0}, 0, true});
+  const double h = 0.1, side = 0.05;
+  const ParticleId p = e.add_particle(
+      {ConvexPolygon(
+           {{-0.5 * side, h}, {0.5 * side, h}, {0.5 * side, h + side}, {-0.5 * side, h + side}}),
+       0,
+       {0, 0},
+       0});
+  const double impact = std::sqrt(2.0 * 9.81 * h);
+  double fastest_down = 0.0, fastest_up_after = 0.0;
+  std::vector<ParticleState> states;
+  const int steps = static_cast<int>(0.4 / e.time_step()); // the fall takes 0.14 s
+  for (int k = 0; k < steps; ++k)
+  {
+    e.step(1);
+    states.clear();
+    e.particle_states(states);
+    for (const ParticleState& s : states)
+      if (s.id == p)
+      {
+        fastest_down = std::max(fastest_down, -s.velocity.y());
+        if (fastest_down > 0.9 * impact && s.velocity.y() > 0.0)
+          fastest_up_after = std::max(fastest_up_after, s.velocity.y());
+      }
+  }
+  // Reason: the fall is free up to one step's gravity increment (g dt / impact ~ 1e-4).
+  constexpr double kFreeFall = 1e-2;
+  EXPECT_NEAR(fastest_down, impact, kFreeFall * impact);
+  // Reason: restitution 0 stops the normal velocity in the impact; an elastic bounce would
+  // give back `impact`, restitution 0.01 one hundredth of it.
+  constexpr double kNoBounce = 1e-3;
+  EXPECT_LT(fastest_up_after, kNoBounce * impact);
+}
