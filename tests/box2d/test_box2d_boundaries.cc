@@ -8,6 +8,7 @@
 #include "rubble/geometry/particle_generator.h"
 #include "rubble/stage_runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
 
@@ -88,6 +89,12 @@ TEST_P(Box2dBoundary, ReachesTheConfiningPressureAndMeasuresItFromTheContactForc
   for (const ConvexPolygon& p : generate_assembly(types, diameters, place, random).particles)
     e.add_particle({p, 0, {0, 0}, 0});
   e.set_boundary(GetParam());
+  const std::string name =
+      GetParam() == BoundaryType::rubber_ring ? "boundary rubber_ring" : "boundary servo_walls";
+  const auto subs = e.substitutions();
+  EXPECT_TRUE(std::any_of(subs.begin(), subs.end(),
+                          [&](const std::string& x) { return x.rfind(name, 0) == 0; }))
+      << "the spring substitute is named";
 
   StageRunner runner(e, scene);
   std::vector<StageSample> samples;

@@ -733,13 +733,14 @@ std::vector<std::string> Box2dEngine::substitutions() const
     out.push_back("effects.local_damping: Box2D has no Cundall local damping; not applied, "
                   "its substitute is restitution 0 (perfectly inelastic contacts)");
   if (s.boundary == BoundaryType::rubber_ring)
-    out.push_back("boundary rubber_ring: boundary particles follow their prescribed normal "
-                  "motion on a spring of dem.normal_stiffness_n_m with a critical damper, not "
+    out.push_back("boundary rubber_ring: boundary particles follow the prescribed velocity "
+                  "field on a spring of dem.normal_stiffness_n_m with a critical damper, not "
                   "rigidly (a rigid prescription of rigid grains makes the stress chatter)");
   if (s.boundary == BoundaryType::servo_walls)
     out.push_back("boundary servo_walls: each wall follows its prescribed motion on a spring of "
-                  "dem.normal_stiffness_n_m per grain along its face with a critical damper, "
-                  "not rigidly (kinematic walls on rigid grains make the stress chatter)");
+                  "dem.normal_stiffness_n_m x face length / sample width (a chain of contacts "
+                  "across the sample) with a critical damper, not rigidly (kinematic walls on "
+                  "rigid grains make the stress chatter)");
   if (s.def.effects.viscous_damping)
     out.push_back("effects.viscous_damping: Box2D has no contact dashpot; not applied, its "
                   "substitute is restitution 0 (perfectly inelastic contacts)");
@@ -810,9 +811,10 @@ void Box2dEngine::set_boundary(BoundaryType type)
     s.walls[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
     s.walls[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
     // Each wall: a dynamic body (no rotation, no gravity) of the mass of a row of grains
-    // along its face, pulled towards its target by a spring of k_n per grain along the face,
-    // critically damped (see the header: velocity-controlled walls on rigid contacts make
-    // the stress chatter).
+    // along its face, pulled towards its target by a critically damped spring: k_n per grain
+    // along the face, each a chain of contacts in series across the sample (see the header:
+    // velocity-controlled walls on rigid contacts make the stress chatter, and stiffer
+    // springs make the stage runner's servo oscillate).
     double mass_sum = 0.0, diameter_sum = 0.0;
     int n_free = 0;
     for (std::uint32_t i = 0; i < s.alive.size(); ++i)

@@ -42,25 +42,35 @@
 /// Contact loads: Box2D's PostSolve impulses of each step divided by dt; one load per Box2D
 /// contact (a pair of fixtures), at the impulse-weighted mean of its manifold points.
 ///
-/// Boundaries, as the polygon engine (the same interface and the same measurements):
+/// Boundaries, as the polygon engine (the same interface and the same measurements). Rigid
+/// contacts have no compliance, so a rigid velocity prescription of a jammed packing is
+/// ill-posed (the stress then jumps between 0.1 and 4 MPa from one check to the next,
+/// measured on the reduced biaxial test); the substitute ties each boundary body to its
+/// prescribed motion by a spring and a critical damper:
 /// - rubber ring: boundary particles are the owners of the convex envelope's vertices,
-///   re-found every 10 steps, and the boundary is the polygon through their centres, as in
-///   the polygon engine. Substitute for the prescribed normal velocity: a rigid prescription
-///   of rigid grains is ill-posed (see servo walls), so each boundary particle follows its
-///   prescribed normal motion on a spring of k_n and a critical damper, and is free along
-///   the ring. The stress is the ring's reaction (the spring forces), as in the polygon
-///   engine;
-/// - servo walls: four frictionless rectangles that move along their normals. Substitute:
-///   rigid contacts make velocity-controlled (kinematic) walls ill-posed, the stress of a
-///   jammed packing then jumps between 0.1 and 4 MPa from one check to the next (measured on
-///   the reduced biaxial test), so each wall is a dynamic body of the mass of a row of grains
-///   along its face, pulled towards its target position (which moves with the velocity
-///   gradient) by a spring of k_n per grain along the face and a critical damper. The
-///   boundary reported is where the walls are, not their targets.
-/// With servo walls the assembly stress is the one the walls apply, the boundary form of
-/// Love-Weber, sum over the wall contacts of (x_c - c) (x) f / A (the average-stress theorem;
-/// the sum over all contacts also counts self-equilibrated impulses that rigid contacts can
-/// lock in). Without a boundary it is Love-Weber over all contacts, sum (x_c - x_p) (x) f / A.
+///   re-found every 25 steps (the stage runner's check interval), and the boundary is the
+///   polygon through their centres, as in the polygon engine, which prescribes their whole
+///   velocity, the homogeneous field of the velocity gradient. Here each follows that field
+///   in both directions on a spring of k_n and a critical damper; its rotation is free. A
+///   particle that joins the ring starts with the spring force that balances its contact
+///   forces, one that leaves it loses its spring;
+/// - servo walls: four frictionless rectangles that move along their normals. Each is a
+///   dynamic body of the mass of a row of grains along its face, pulled towards its target
+///   position (which moves with the velocity gradient) by a critically damped spring of the
+///   stiffness of the contacts it stands for: k_n per grain along the face, in series over
+///   the grains across the sample (k_n x face length / sample width). Stiffer springs (k_n
+///   per grain along the face, without the chain) made the boundary 20-40 times stiffer
+///   than the assembly the stage runner's servo assumes, and the stress alternated by
+///   +-8 % between checks (a limit cycle of the servo), so that the hydrostatic stage never
+///   came within its 1 % tolerance. The boundary reported is where the walls are.
+/// The assembly stress is Love-Weber from the contact forces (PostSolve impulses / dt) in
+/// its boundary form, as the polygon engine: with the ring, sum over the boundary particles p
+/// of -(x_p - c) (x) f_p, f_p the contact forces on p; with walls, sum over the wall
+/// contacts of (x_c - c) (x) f on the grain. In a static state both equal the sum over all
+/// contacts (the average-stress theorem, tested); the sum over all contacts is not used
+/// because rigid contacts can hold self-equilibrated impulses that warm starting keeps from
+/// step to step. Without a boundary it is Love-Weber over all contacts,
+/// sum (x_c - x_p) (x) f / A.
 /// All are averaged over the steps of the last step() call.
 
 #include "rubble/dem_engine.h"
