@@ -332,3 +332,25 @@ TEST(Box2dEngine, FrictionCanOnlyBeChangedWhenDeclared)
   Box2dEngine e(plain());
   EXPECT_THROW(e.set_friction_coefficient(0.1), Error);
 }
+
+TEST(Box2dEngine, MergesVerticesBox2dWouldWeldAndNamesIt)
+{
+  // A breakage fragment: a 50 mm square with one corner cut by a 0.02 mm edge, shorter than
+  // Box2D's welding distance (0.05 mm at 50 units/m). Its fixture merges the two close
+  // vertices; its mass, inertia and reported shape stay the exact shape's.
+  Box2dEngine e(plain());
+  const double a = 0.05, cut = 0.02e-3 / std::sqrt(2.0);
+  const ConvexPolygon fragment({{0, 0}, {a, 0}, {a, a - cut}, {a - cut, a}, {0, a}});
+  EXPECT_EQ(Box2dEngine(plain()).substitutions().size(), 1u);
+  const ParticleId id = e.add_particle({fragment, 0, {0, 0}, 0});
+  const double rho = MaterialDef{}.density * plain().dem.thickness;
+  EXPECT_NEAR(e.mass(id), rho * fragment.area(), kFloatRelative * rho * fragment.area());
+  EXPECT_NEAR(e.moment_of_inertia(id), rho * fragment.polar_moment(),
+              10 * kFloatRelative * rho * fragment.polar_moment());
+  EXPECT_EQ(e.shape(id).n_vertices(), 5u) << "the reported shape is the exact one";
+  const auto s = e.substitutions();
+  EXPECT_TRUE(std::any_of(s.begin(), s.end(),
+                          [](const std::string& x)
+                          { return x.rfind("shapes: 1 particle", 0) == 0; }))
+      << "the merge is named";
+}

@@ -26,6 +26,38 @@ constexpr int kRingRefreshSteps = 25;
 /// closer than 0.5 b2_linearSlop, which would silently change the shape; we refuse instead.
 constexpr double kMinFixtureEdge = 0.5 * b2_linearSlop;
 
+/// Largest relative area a shape may lose when vertices closer than kMinFixtureEdge are
+/// merged in its Box2D fixture. Reason: breakage makes fragments with edges of a few
+/// hundredths of a mm (measured: 0.02 mm on the reduced BE test), whose merged corner is a
+/// sliver of about 1e-4 of the fragment's area; the contacts of a shape that loses 1 % would
+/// be visibly off (a few tenths of a mm on a 40 mm grain), so such a shape is refused.
+constexpr double kMaxMergedArea = 1e-2;
+
+/// The outline Box2D is given for `v` (counter-clockwise, Box2D units): `v` with vertices
+/// closer than kMinFixtureEdge to their successor removed, the one of the pair whose
+/// removal loses less area. Convex stays convex (dropping a vertex cuts off a corner).
+std::vector<Vec2> merge_close_vertices(std::vector<Vec2> v)
+{
+  for (bool merged = true; merged && v.size() >= 3;)
+  {
+    merged = false;
+    const std::size_t n = v.size();
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const std::size_t next = (k + 1) % n;
+      if ((v[next] - v[k]).norm() > kMinFixtureEdge)
+        continue;
+      // Area of the corner cut off by dropping vertex j: the triangle (j - 1, j, j + 1).
+      auto corner = [&](std::size_t j)
+      { return std::abs(cross(v[j] - v[(j + n - 1) % n], v[(j + 1) % n] - v[j])); };
+      v.erase(v.begin() + static_cast<std::ptrdiff_t>(corner(k) <= corner(next) ? k : next));
+      merged = true;
+      break;
+    }
+  }
+  return v;
+}
+
 inline Vec2 perp(const Vec2& v)
 {
   return Vec2(-v.y(), v.x());
@@ -153,6 +185,10 @@ struct Box2dEngine::Impl final : public b2ContactListener
   std::vector<std::uint32_t> hull_owner;
   std::vector<std::size_t> hull, hull_order;
 
+  /// Particles whose Box2D outline merged vertices, and the largest relative area lost.
+  std::size_t n_merged = 0;
+  double max_merged_area = 0.0;
+
   Mat2 stress_accumulator = Mat2::Zero();
   int stress_steps = 0;
 };
@@ -279,25 +315,35 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   const Vec2 c = shape.centroid();
 
   // The fixtures first, so that a shape Box2D cannot take is refused before anything changes.
+  // Vertices Box2D would weld are merged first (named in substitutions()), unless that
+  // changes the shape by more than kMaxMergedArea.
+  std::vector<Vec2> outline;
+  double shortest = 1e300;
+  for (std::size_t k = 0; k < shape.n_vertices(); ++k)
+  {
+    outline.push_back((shape.vertices()[k] - c) * u.length);
+    shortest = std::min(
+        shortest, (shape.vertices()[(k + 1) % shape.n_vertices()] - shape.vertices()[k]).norm());
+  }
+  outline = merge_close_vertices(std::move(outline));
+  const double shape_area = shape.area() * u.length * u.length;
+  const double lost =
+      outline.size() >= 3 ? 1.0 - polygon_area(outline) / shape_area : 1.0; // relative
+  require(outline.size() >= 3 && lost <= kMaxMergedArea,
+          "a particle has an edge of " + std::to_string(shortest * 1e3) +
+              " mm, shorter than Box2D's welding distance (" +
+              std::to_string(kMinFixtureEdge / u.length * 1e3) +
+              " mm), and merging its vertices would change its area by more than " +
+              std::to_string(100.0 * kMaxMergedArea) + " %",
+          "use dem.engine = \"polygon\" for such fine shapes, or raise "
+          "effects.breakage.min_fragment_fraction",
+          kWhere);
   std::vector<b2PolygonShape> fixtures;
-  for (const std::vector<Vec2>& piece : box2d_convex_pieces(shape))
+  for (const std::vector<Vec2>& piece : box2d_convex_pieces(ConvexPolygon(outline)))
   {
     b2Vec2 v[b2_maxPolygonVertices];
     for (std::size_t k = 0; k < piece.size(); ++k)
-    {
-      const Vec2 p = (piece[k] - c) * u.length;
-      v[k].Set(static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
-    for (std::size_t k = 0; k < piece.size(); ++k)
-      require(b2Distance(v[k], v[(k + 1) % piece.size()]) > kMinFixtureEdge &&
-                  polygon_area(piece) > 0.0,
-              "a particle has an edge of " +
-                  std::to_string((piece[k] - piece[(k + 1) % piece.size()]).norm() * 1e3) +
-                  " mm, shorter than Box2D's welding distance (" +
-                  std::to_string(kMinFixtureEdge / u.length * 1e3) + " mm)",
-              "use dem.engine = \"polygon\" for such fine shapes, or raise "
-              "effects.breakage.min_fragment_fraction",
-              kWhere);
+      v[k].Set(static_cast<float>(piece[k].x()), static_cast<float>(piece[k].y()));
     b2PolygonShape ps;
     ps.Set(v, static_cast<int>(piece.size()));
     fixtures.push_back(ps);
@@ -353,6 +399,21 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
     fd.friction = static_cast<float>(s.friction);
     fd.restitution = 0.0f;
     b->CreateFixture(&fd);
+  }
+  if (!def.fixed)
+  {
+    // The exact shape's mass and inertia about its centroid (the body origin), not the sums
+    // over the fixtures (which differ by float rounding, and by the merged corners).
+    b2MassData md;
+    md.mass = static_cast<float>(m.density * shape.area() * s.def.dem.thickness * u.mass);
+    md.center.SetZero();
+    md.I = static_cast<float>(m.density * s.def.dem.thickness * shape.polar_moment() * u.inertia());
+    b->SetMassData(&md);
+  }
+  if (outline.size() < shape.n_vertices())
+  {
+    ++s.n_merged;
+    s.max_merged_area = std::max(s.max_merged_area, lost);
   }
 
   s.body[i] = b;
@@ -726,6 +787,12 @@ std::vector<std::string> Box2dEngine::substitutions() const
                 "resting polygons 0.015-0.02 Box2D units apart) replace the overlap-area law; "
                 "dem.normal_stiffness_n_m only sets "
                 "the time step (safety x sqrt(m_min / k_n), as the polygon engine)");
+  if (s.n_merged > 0)
+    out.push_back("shapes: " + std::to_string(s.n_merged) +
+                  " particle(s) had vertices closer than Box2D's welding distance; their Box2D "
+                  "fixtures merge them (largest area change " +
+                  std::to_string(100.0 * s.max_merged_area) +
+                  " %), their mass, inertia and reported shape are the exact ones");
   if (s.def.effects.friction)
     out.push_back("effects.friction: Coulomb friction in Box2D's contact solver; there is no "
                   "tangential spring (dem.tangential_stiffness_n_m is not used)");
