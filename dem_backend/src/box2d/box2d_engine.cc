@@ -26,16 +26,12 @@ constexpr int kRingRefreshSteps = 25;
 /// closer than 0.5 b2_linearSlop, which would silently change the shape; we refuse instead.
 constexpr double kMinFixtureEdge = 0.5 * b2_linearSlop;
 
-/// Largest relative area a shape may lose when vertices closer than kMinFixtureEdge are
-/// merged in its Box2D fixture. Reason: breakage makes fragments with edges of a few
-/// hundredths of a mm (measured: 0.02 mm on the reduced BE test), whose merged corner is a
-/// sliver of about 1e-4 of the fragment's area; the contacts of a shape that loses 1 % would
-/// be visibly off (a few tenths of a mm on a 40 mm grain), so such a shape is refused.
-constexpr double kMaxMergedArea = 1e-2;
-
 /// The outline Box2D is given for `v` (counter-clockwise, Box2D units): `v` with vertices
 /// closer than kMinFixtureEdge to their successor removed, the one of the pair whose
-/// removal loses less area. Convex stays convex (dropping a vertex cuts off a corner).
+/// removal loses less area. Convex stays convex (dropping a vertex cuts off a corner), and
+/// the outline moves by less than kMinFixtureEdge (the height of the corner cut off at
+/// vertex j is at most |v_j - v_j+1|), well inside Box2D's polygon skin (b2_polygonRadius,
+/// 4 times more). Breakage makes such edges: 0.016-0.02 mm measured on the reduced BE test.
 std::vector<Vec2> merge_close_vertices(std::vector<Vec2> v)
 {
   for (bool merged = true; merged && v.size() >= 3;)
@@ -316,7 +312,7 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
 
   // The fixtures first, so that a shape Box2D cannot take is refused before anything changes.
   // Vertices Box2D would weld are merged first (named in substitutions()), unless that
-  // changes the shape by more than kMaxMergedArea.
+  // leaves no area.
   std::vector<Vec2> outline;
   double shortest = 1e300;
   for (std::size_t k = 0; k < shape.n_vertices(); ++k)
@@ -329,12 +325,11 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   const double shape_area = shape.area() * u.length * u.length;
   const double lost =
       outline.size() >= 3 ? 1.0 - polygon_area(outline) / shape_area : 1.0; // relative
-  require(outline.size() >= 3 && lost <= kMaxMergedArea,
+  require(outline.size() >= 3 && lost < 1.0,
           "a particle has an edge of " + std::to_string(shortest * 1e3) +
               " mm, shorter than Box2D's welding distance (" +
               std::to_string(kMinFixtureEdge / u.length * 1e3) +
-              " mm), and merging its vertices would change its area by more than " +
-              std::to_string(100.0 * kMaxMergedArea) + " %",
+              " mm), and is a sliver that merging its close vertices would flatten",
           "use dem.engine = \"polygon\" for such fine shapes, or raise "
           "effects.breakage.min_fragment_fraction",
           kWhere);
@@ -790,7 +785,8 @@ std::vector<std::string> Box2dEngine::substitutions() const
   if (s.n_merged > 0)
     out.push_back("shapes: " + std::to_string(s.n_merged) +
                   " particle(s) had vertices closer than Box2D's welding distance; their Box2D "
-                  "fixtures merge them (largest area change " +
+                  "fixtures merge them (the outline moves by less than that distance; largest "
+                  "area change " +
                   std::to_string(100.0 * s.max_merged_area) +
                   " %), their mass, inertia and reported shape are the exact ones");
   if (s.def.effects.friction)
