@@ -14,13 +14,45 @@ namespace
 {
 constexpr const char* kWhere = "dem (box2d engine)";
 
-/// Steps between two searches of the rubber ring's boundary particles (as the polygon
-/// engine). Reason: in 10 steps a particle moves far less than its size.
-constexpr int kRingRefreshSteps = 10;
+/// Steps between two searches of the rubber ring's boundary particles: the stage runner's
+/// check interval, as in the polygon engine. Reason: in 25 steps a particle moves far less
+/// than its size; and with 10 the 25-step stress averages held 2 or 3 refreshes in turn,
+/// which showed on the BD 1 MPa sample as samples alternating between 0.88 and 1.12 MPa
+/// (their mean was the servo's 1.00 MPa, but no sample came within the hydrostatic stage's
+/// 1 % tolerance).
+constexpr int kRingRefreshSteps = 25;
 
 /// Shortest edge of a fixture, Box2D units. Reason: b2PolygonShape::Set welds vertices
 /// closer than 0.5 b2_linearSlop, which would silently change the shape; we refuse instead.
 constexpr double kMinFixtureEdge = 0.5 * b2_linearSlop;
+
+/// The outline Box2D is given for `v` (counter-clockwise, Box2D units): `v` with vertices
+/// closer than kMinFixtureEdge to their successor removed, the one of the pair whose
+/// removal loses less area. Convex stays convex (dropping a vertex cuts off a corner), and
+/// the outline moves by less than kMinFixtureEdge (the height of the corner cut off at
+/// vertex j is at most |v_j - v_j+1|), well inside Box2D's polygon skin (b2_polygonRadius,
+/// 4 times more). Breakage makes such edges: 0.016-0.02 mm measured on the reduced BE test.
+std::vector<Vec2> merge_close_vertices(std::vector<Vec2> v)
+{
+  for (bool merged = true; merged && v.size() >= 3;)
+  {
+    merged = false;
+    const std::size_t n = v.size();
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const std::size_t next = (k + 1) % n;
+      if ((v[next] - v[k]).norm() > kMinFixtureEdge)
+        continue;
+      // Area of the corner cut off by dropping vertex j: the triangle (j - 1, j, j + 1).
+      auto corner = [&](std::size_t j)
+      { return std::abs(cross(v[j] - v[(j + n - 1) % n], v[(j + 1) % n] - v[j])); };
+      v.erase(v.begin() + static_cast<std::ptrdiff_t>(corner(k) <= corner(next) ? k : next));
+      merged = true;
+      break;
+    }
+  }
+  return v;
+}
 
 inline Vec2 perp(const Vec2& v)
 {
@@ -131,11 +163,11 @@ struct Box2dEngine::Impl final : public b2ContactListener
 
   BoundaryType boundary = BoundaryType::none;
   Mat2 gradient = Mat2::Zero();
-  std::vector<unsigned char> on_ring;
-  std::vector<Vec2> ring_normal, ring_polygon;
-  /// m, how far each boundary particle lags behind its prescribed normal position (the
-  /// ring's spring extension), and N, the ring's normal force on it in the last step.
-  std::vector<double> ring_lag, ring_force;
+  std::vector<unsigned char> on_ring, was_on_ring;
+  std::vector<Vec2> ring_polygon;
+  /// m, how far each boundary particle lags behind its prescribed position (the ring's
+  /// spring extension), and N, the ring's force on it in the last step.
+  std::vector<Vec2> ring_lag, ring_force;
   Vec2 ring_centre{0.0, 0.0};
   int steps_since_ring = 0;
   std::uint32_t walls[4] = {0, 0, 0, 0};
@@ -148,6 +180,10 @@ struct Box2dEngine::Impl final : public b2ContactListener
   std::vector<Vec2> hull_points;
   std::vector<std::uint32_t> hull_owner;
   std::vector<std::size_t> hull, hull_order;
+
+  /// Particles whose Box2D outline merged vertices, and the largest relative area lost.
+  std::size_t n_merged = 0;
+  double max_merged_area = 0.0;
 
   Mat2 stress_accumulator = Mat2::Zero();
   int stress_steps = 0;
@@ -275,25 +311,34 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   const Vec2 c = shape.centroid();
 
   // The fixtures first, so that a shape Box2D cannot take is refused before anything changes.
+  // Vertices Box2D would weld are merged first (named in substitutions()), unless that
+  // leaves no area.
+  std::vector<Vec2> outline;
+  double shortest = 1e300;
+  for (std::size_t k = 0; k < shape.n_vertices(); ++k)
+  {
+    outline.push_back((shape.vertices()[k] - c) * u.length);
+    shortest = std::min(
+        shortest, (shape.vertices()[(k + 1) % shape.n_vertices()] - shape.vertices()[k]).norm());
+  }
+  outline = merge_close_vertices(std::move(outline));
+  const double shape_area = shape.area() * u.length * u.length;
+  const double lost =
+      outline.size() >= 3 ? 1.0 - polygon_area(outline) / shape_area : 1.0; // relative
+  require(outline.size() >= 3 && lost < 1.0,
+          "a particle has an edge of " + std::to_string(shortest * 1e3) +
+              " mm, shorter than Box2D's welding distance (" +
+              std::to_string(kMinFixtureEdge / u.length * 1e3) +
+              " mm), and is a sliver that merging its close vertices would flatten",
+          "use dem.engine = \"polygon\" for such fine shapes, or raise "
+          "effects.breakage.min_fragment_fraction",
+          kWhere);
   std::vector<b2PolygonShape> fixtures;
-  for (const std::vector<Vec2>& piece : box2d_convex_pieces(shape))
+  for (const std::vector<Vec2>& piece : box2d_convex_pieces(ConvexPolygon(outline)))
   {
     b2Vec2 v[b2_maxPolygonVertices];
     for (std::size_t k = 0; k < piece.size(); ++k)
-    {
-      const Vec2 p = (piece[k] - c) * u.length;
-      v[k].Set(static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
-    for (std::size_t k = 0; k < piece.size(); ++k)
-      require(b2Distance(v[k], v[(k + 1) % piece.size()]) > kMinFixtureEdge &&
-                  polygon_area(piece) > 0.0,
-              "a particle has an edge of " +
-                  std::to_string((piece[k] - piece[(k + 1) % piece.size()]).norm() * 1e3) +
-                  " mm, shorter than Box2D's welding distance (" +
-                  std::to_string(kMinFixtureEdge / u.length * 1e3) + " mm)",
-              "use dem.engine = \"polygon\" for such fine shapes, or raise "
-              "effects.breakage.min_fragment_fraction",
-              kWhere);
+      v[k].Set(static_cast<float>(piece[k].x()), static_cast<float>(piece[k].y()));
     b2PolygonShape ps;
     ps.Set(v, static_cast<int>(piece.size()));
     fixtures.push_back(ps);
@@ -323,9 +368,9 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
     s.vertex_count.push_back(0);
     s.contact_force.emplace_back(0.0, 0.0);
     s.on_ring.push_back(0);
-    s.ring_normal.emplace_back(0.0, 0.0);
-    s.ring_lag.push_back(0.0);
-    s.ring_force.push_back(0.0);
+    s.was_on_ring.push_back(0);
+    s.ring_lag.emplace_back(0.0, 0.0);
+    s.ring_force.emplace_back(0.0, 0.0);
   }
   const MaterialDef& m = s.def.materials[static_cast<std::size_t>(def.material)];
   b2BodyDef bd;
@@ -350,6 +395,21 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
     fd.restitution = 0.0f;
     b->CreateFixture(&fd);
   }
+  if (!def.fixed)
+  {
+    // The exact shape's mass and inertia about its centroid (the body origin), not the sums
+    // over the fixtures (which differ by float rounding, and by the merged corners).
+    b2MassData md;
+    md.mass = static_cast<float>(m.density * shape.area() * s.def.dem.thickness * u.mass);
+    md.center.SetZero();
+    md.I = static_cast<float>(m.density * s.def.dem.thickness * shape.polar_moment() * u.inertia());
+    b->SetMassData(&md);
+  }
+  if (outline.size() < shape.n_vertices())
+  {
+    ++s.n_merged;
+    s.max_merged_area = std::max(s.max_merged_area, lost);
+  }
 
   s.body[i] = b;
   s.alive[i] = 1;
@@ -359,7 +419,8 @@ ParticleId Box2dEngine::add_particle(const ParticleDef& def)
   s.area[i] = shape.area();
   s.mass_si[i] = m.density * shape.area() * s.def.dem.thickness;
   s.on_ring[i] = 0;
-  s.ring_lag[i] = s.ring_force[i] = 0.0;
+  s.ring_lag[i].setZero();
+  s.ring_force[i].setZero();
   s.contact_force[i].setZero();
   s.vertex_begin[i] = static_cast<std::uint32_t>(s.local_vertices.size());
   s.vertex_count[i] = static_cast<std::uint32_t>(shape.n_vertices());
@@ -527,20 +588,19 @@ void Box2dEngine::step(int n_cycles)
 
 void Box2dEngine::Impl::drive_ring()
 {
-  // Each boundary particle follows its prescribed normal motion on a spring of k_n and a
-  // critical damper (see the header); along the ring it is free.
+  // Each boundary particle follows its prescribed motion, the homogeneous velocity field of
+  // the gradient in both directions (as in the polygon engine), on a spring of k_n and a
+  // critical damper (see the header). Its rotation stays free.
   const double k = def.dem.normal_stiffness;
   for (std::uint32_t i = 0; i < alive.size(); ++i)
   {
     if (!alive[i] || !on_ring[i] || fixed[i])
       continue;
-    const Vec2& n = ring_normal[i];
-    const double v_target = (gradient * (position(i) - ring_centre)).dot(n);
-    const double dv = v_target - velocity(i).dot(n);
+    const Vec2 dv = gradient * (position(i) - ring_centre) - velocity(i);
     ring_lag[i] += dv * dt;
-    const double f = k * ring_lag[i] + 2.0 * std::sqrt(k * mass_si[i]) * dv;
+    const Vec2 f = k * ring_lag[i] + 2.0 * std::sqrt(k * mass_si[i]) * dv;
     ring_force[i] = f;
-    const Vec2 fb = f * n * units.force();
+    const Vec2 fb = f * units.force();
     body[i]->ApplyForceToCenter(b2Vec2(static_cast<float>(fb.x()), static_cast<float>(fb.y())),
                                 true);
   }
@@ -615,12 +675,13 @@ Mat2 Box2dEngine::Impl::stress_sum() const
   Mat2 sum = Mat2::Zero();
   if (boundary == BoundaryType::rubber_ring)
   {
-    // The stress the ring applies, as in the polygon engine: its reaction R_p on each
-    // boundary particle, here the spring force along the normal (in equilibrium it balances
-    // the normal part of the contact forces, -(f_p . n_p) n_p, the polygon engine's R_p).
+    // The stress the ring applies, as in the polygon engine: sum over boundary particles p
+    // of (x_p - c) (x) R_p, with R_p = -f_p the reaction to the contact forces f_p on p
+    // (Love-Weber on the boundary, from the PostSolve impulses). The ring's springs balance
+    // f_p up to the boundary particles' inertia, which the 25-step average removes.
     for (std::uint32_t i = 0; i < alive.size(); ++i)
       if (alive[i] && !fixed[i] && on_ring[i])
-        sum += (position(i) - ring_centre) * (ring_force[i] * ring_normal[i]).transpose();
+        sum -= (position(i) - ring_centre) * contact_force[i].transpose();
     return sum;
   }
   if (boundary == BoundaryType::servo_walls)
@@ -703,7 +764,7 @@ DemDiagnostics Box2dEngine::diagnostics() const
       if (s.def.effects.gravity)
         f += m * s.def.effects.gravity->acceleration;
       if (s.on_ring[i])
-        f += s.ring_force[i] * s.ring_normal[i];
+        f += s.ring_force[i];
       resultant += f.norm();
     }
   if (n_free > 0)
@@ -721,6 +782,13 @@ std::vector<std::string> Box2dEngine::substitutions() const
                 "resting polygons 0.015-0.02 Box2D units apart) replace the overlap-area law; "
                 "dem.normal_stiffness_n_m only sets "
                 "the time step (safety x sqrt(m_min / k_n), as the polygon engine)");
+  if (s.n_merged > 0)
+    out.push_back("shapes: " + std::to_string(s.n_merged) +
+                  " particle(s) had vertices closer than Box2D's welding distance; their Box2D "
+                  "fixtures merge them (the outline moves by less than that distance; largest "
+                  "area change " +
+                  std::to_string(100.0 * s.max_merged_area) +
+                  " %), their mass, inertia and reported shape are the exact ones");
   if (s.def.effects.friction)
     out.push_back("effects.friction: Coulomb friction in Box2D's contact solver; there is no "
                   "tangential spring (dem.tangential_stiffness_n_m is not used)");
@@ -728,13 +796,14 @@ std::vector<std::string> Box2dEngine::substitutions() const
     out.push_back("effects.local_damping: Box2D has no Cundall local damping; not applied, "
                   "its substitute is restitution 0 (perfectly inelastic contacts)");
   if (s.boundary == BoundaryType::rubber_ring)
-    out.push_back("boundary rubber_ring: boundary particles follow their prescribed normal "
-                  "motion on a spring of dem.normal_stiffness_n_m with a critical damper, not "
+    out.push_back("boundary rubber_ring: boundary particles follow the prescribed velocity "
+                  "field on a spring of dem.normal_stiffness_n_m with a critical damper, not "
                   "rigidly (a rigid prescription of rigid grains makes the stress chatter)");
   if (s.boundary == BoundaryType::servo_walls)
     out.push_back("boundary servo_walls: each wall follows its prescribed motion on a spring of "
-                  "dem.normal_stiffness_n_m per grain along its face with a critical damper, "
-                  "not rigidly (kinematic walls on rigid grains make the stress chatter)");
+                  "dem.normal_stiffness_n_m x face length / sample width (a chain of contacts "
+                  "across the sample) with a critical damper, not rigidly (kinematic walls on "
+                  "rigid grains make the stress chatter)");
   if (s.def.effects.viscous_damping)
     out.push_back("effects.viscous_damping: Box2D has no contact dashpot; not applied, its "
                   "substitute is restitution 0 (perfectly inelastic contacts)");
@@ -805,9 +874,10 @@ void Box2dEngine::set_boundary(BoundaryType type)
     s.walls[2] = wall(x0 - t, y0 - t, x1 + t, y0); // bottom
     s.walls[3] = wall(x0 - t, y1, x1 + t, y1 + t); // top
     // Each wall: a dynamic body (no rotation, no gravity) of the mass of a row of grains
-    // along its face, pulled towards its target by a spring of k_n per grain along the face,
-    // critically damped (see the header: velocity-controlled walls on rigid contacts make
-    // the stress chatter).
+    // along its face, pulled towards its target by a critically damped spring: k_n per grain
+    // along the face, each a chain of contacts in series across the sample (see the header:
+    // velocity-controlled walls on rigid contacts make the stress chatter, and stiffer
+    // springs make the stage runner's servo oscillate).
     double mass_sum = 0.0, diameter_sum = 0.0;
     int n_free = 0;
     for (std::uint32_t i = 0; i < s.alive.size(); ++i)
@@ -819,6 +889,7 @@ void Box2dEngine::set_boundary(BoundaryType type)
       }
     const double d_mean = diameter_sum / n_free, m_mean = mass_sum / n_free;
     const double face[4] = {y1 - y0, y1 - y0, x1 - x0, x1 - x0};
+    const double across[4] = {x1 - x0, x1 - x0, y1 - y0, y1 - y0};
     const double inner[4] = {x0, x1, y0, y1};
     for (int k = 0; k < 4; ++k)
     {
@@ -835,8 +906,9 @@ void Box2dEngine::set_boundary(BoundaryType type)
         f->SetFilterData(filter);
       }
       const double grains = std::max(1.0, face[k] / d_mean);
+      const double chain = std::max(1.0, across[k] / d_mean);
       const double mass = grains * m_mean;
-      s.wall_stiffness[k] = grains * s.def.dem.normal_stiffness;
+      s.wall_stiffness[k] = grains * s.def.dem.normal_stiffness / chain;
       s.wall_damping[k] = 2.0 * std::sqrt(s.wall_stiffness[k] * mass);
       wb->SetType(b2_dynamicBody);
       wb->SetFixedRotation(true);
@@ -865,6 +937,7 @@ void Box2dEngine::Impl::update_ring()
   std::vector<Vec2>& v = ring_polygon; // scratch until rebuilt below
   for (std::uint32_t i = 0; i < alive.size(); ++i)
   {
+    was_on_ring[i] = on_ring[i];
     on_ring[i] = 0;
     if (!alive[i] || fixed[i])
       continue;
@@ -878,10 +951,21 @@ void Box2dEngine::Impl::update_ring()
   convex_hull(hull_points, hull, hull_order);
   for (std::size_t h : hull)
     on_ring[hull_owner[h]] = 1;
-  // A particle that leaves the ring forgets its spring; one that stays keeps its lag.
+  // A particle that leaves the ring forgets its spring; one that stays keeps its lag; one
+  // that joins starts with the spring that balances the contact forces it carries (the
+  // reaction a prescribed particle would feel), so that a refresh does not jolt the ring.
+  const double stiffness = def.dem.normal_stiffness;
   for (std::uint32_t i = 0; i < alive.size(); ++i)
     if (!on_ring[i])
-      ring_lag[i] = ring_force[i] = 0.0;
+    {
+      ring_lag[i].setZero();
+      ring_force[i].setZero();
+    }
+    else if (!was_on_ring[i])
+    {
+      ring_force[i] = -contact_force[i];
+      ring_lag[i] = ring_force[i] / stiffness;
+    }
 
   // The boundary: the convex polygon through the boundary particles' centres.
   hull_points.clear();
@@ -911,25 +995,6 @@ void Box2dEngine::Impl::update_ring()
     m += c * (p + q);
   }
   ring_centre = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
-
-  // Outward normals: the bisector of the adjacent ring edges for particles on the polygon,
-  // the radial direction for the others.
-  for (std::uint32_t i = 0; i < alive.size(); ++i)
-    if (alive[i] && on_ring[i])
-    {
-      const Vec2 r = position(i) - ring_centre;
-      ring_normal[i] = r.norm() > 0.0 ? Vec2(r / r.norm()) : Vec2(1.0, 0.0);
-    }
-  for (std::size_t k = 0; k < n && n >= 3; ++k)
-  {
-    const Vec2& prev = ring_polygon[(k + n - 1) % n];
-    const Vec2& here = ring_polygon[k];
-    const Vec2& next = ring_polygon[(k + 1) % n];
-    const Vec2 e1 = here - prev, e2 = next - here;
-    const Vec2 bisector = Vec2(e1.y(), -e1.x()) / e1.norm() + Vec2(e2.y(), -e2.x()) / e2.norm();
-    if (bisector.norm() > 0.0)
-      ring_normal[hull_owner[hull[k]]] = bisector / bisector.norm();
-  }
 }
 
 void Box2dEngine::Impl::drive_walls()
