@@ -139,7 +139,7 @@ BreakageRound Coupler::round()
       in.history = &history(j.id);
       in.loads.clear();
       for (std::size_t q = j.first_load; q < j.first_load + j.n_loads; ++q)
-        in.loads.push_back({body.apply(loads_[q].point), back * loads_[q].force});
+        in.loads.push_back({body.apply(loads_[q].point), back * loads_[q].force, loads_[q].length});
       try
       {
         results_[k] = solver_.analyse(in);

@@ -4,7 +4,9 @@
 ///
 /// A round, called by the driver every `interval` DEM cycles:
 ///  1. reads every particle's state and contact loads from the DEM engine;
-///  2. analyses each breakable particle with the crack solver, under its current loads and
+///  2. analyses each breakable particle with the crack solver, under its current loads (each
+///     contact force spread over the contact length the DEM engine reports, ContactLoad::
+///     length: the overlap chord on the polygon engine, 0 = a point load on Box2D) and
 ///     its crack history, in its own body frame (centroid at the origin, rotated back by its
 ///     angle, so that a crack stays where it is in the grain as the grain turns);
 ///  3. replaces every particle whose crack reached its boundary by its two pieces.
