@@ -5,6 +5,7 @@ add_library(rubble_fem
   src/register.cc
   src/hoek_brown.cc
   src/structured_mesh.cc
+  src/unstructured_mesh.cc
   src/xfem_model.cc
   src/xfem_solver.cc
   src/fem_line_solver.cc

@@ -814,9 +814,13 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
             "solver", s.crack.solver, {"xfem", "fem_line"},
             "xfem: Heaviside-enriched XFEM (deal.II); fem_line: the FEM breakage-path predictor");
         static const std::vector<std::pair<std::string, ElementType>> elements{
-            {"q1", ElementType::q1}, {"p1", ElementType::p1}, {"q2", ElementType::q2}};
+            {"q1", ElementType::q1},
+            {"p1", ElementType::p1},
+            {"q2", ElementType::q2},
+            {"p2", ElementType::p2}};
         c.choice("element", s.crack.element, elements,
-                 "q1: FE_Q(1) quadrilaterals; p1: linear triangles (the paper's); q2: FE_Q(2)");
+                 "q1: FE_Q(1) quadrilaterals; p1: linear triangles (the paper's); q2: FE_Q(2); "
+                 "p2: quadratic triangles");
         static const std::vector<std::pair<std::string, MeshKind>> meshes{
             {"structured", MeshKind::structured}, {"unstructured", MeshKind::unstructured}};
         c.choice("mesh", s.crack.mesh, meshes, "mesh of each particle");

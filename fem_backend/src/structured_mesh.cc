@@ -235,4 +235,37 @@ QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cell
   return mesh;
 }
 
+CellMesh make_structured_mesh(const ConvexPolygon& polygon, int target_cells, bool triangles)
+{
+  CellMesh out;
+  out.triangles = triangles;
+  QuadMesh quads = make_structured_quad_mesh(
+      polygon, triangles ? std::max(4, (target_cells + 1) / 2) : target_cells);
+  out.nodes = std::move(quads.nodes);
+  for (const auto& c : quads.cells)
+  {
+    if (!triangles)
+    {
+      out.cells.push_back({c[0], c[1], c[2], c[3]});
+      continue;
+    }
+    // Counter-clockwise corners p0 p1 p3 p2; diagonal 0-3 or 1-2.
+    const Vec2 &p0 = out.nodes[c[0]], &p1 = out.nodes[c[1]], &p2 = out.nodes[c[2]],
+               &p3 = out.nodes[c[3]];
+    const double d03 = std::min(cross(p1 - p0, p3 - p0), cross(p3 - p0, p2 - p0));
+    const double d12 = std::min(cross(p1 - p0, p2 - p0), cross(p3 - p1, p2 - p1));
+    if (d03 >= d12)
+    {
+      out.cells.push_back({c[0], c[1], c[3]});
+      out.cells.push_back({c[0], c[3], c[2]});
+    }
+    else
+    {
+      out.cells.push_back({c[0], c[1], c[2]});
+      out.cells.push_back({c[1], c[3], c[2]});
+    }
+  }
+  return out;
+}
+
 } // namespace rubble::fem

@@ -9,6 +9,7 @@
 //   solve             loads -> right-hand side, back substitution, element stresses
 #include "rubble/error.h"
 #include "rubble/fem/structured_mesh.h"
+#include "rubble/fem/unstructured_mesh.h"
 #include "rubble/fem/xfem_solver.h"
 
 #include <Eigen/LU>
@@ -21,8 +22,10 @@
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_nothing.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_simplex_p.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_fe.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/grid/tria.h>
 #include <deal.II/hp/fe_collection.h>
@@ -52,8 +55,12 @@ constexpr double kCutAreaTolerance = 1e-9;
 /// 1e-6 is far above that and far below any real crossing.
 constexpr double kMinChord = 1e-6;
 
-/// Local DoFs of the enriched Q1 element: 4 nodes x (2 standard + 2 enriched).
-constexpr unsigned kMaxLocalDofs = 16;
+/// Scalar shape functions per cell at most: FE_Q(2) has 9 (FE_Q(1) 4, FE_SimplexP(1) 3,
+/// FE_SimplexP(2) 6).
+constexpr unsigned kMaxShape = 9;
+
+/// Local DoFs of an enriched cell at most: kMaxShape nodes x (2 standard + 2 enriched).
+constexpr unsigned kMaxLocalDofs = 4 * kMaxShape;
 
 /// Newton iterations at most for the inverse of the bilinear map. Reason: it converges
 /// quadratically from the cell centre for convex cells; 20 is far beyond what is needed.
@@ -66,19 +73,36 @@ constexpr double kInverseMapTolerance = 1e-14;
 /// above the rounding of tip positions (1e-15), far below an element (1).
 constexpr double kProbeStep = 1e-6;
 
-/// Gauss points per direction on each collapsed sub-triangle of a cut cell. Reason: on a
-/// non-affine cell the integrand is rational in real space; 4 x 4 makes the patch test with
-/// a crack exact to 2e-11 relative on a distorted mesh (3 x 3: 2e-8).
+/// Gauss points per direction on each collapsed sub-triangle of a cut quadrilateral of
+/// degree 1 (one more for degree 2). Reason: on a non-affine cell the integrand is rational
+/// in real space; 4 x 4 makes the patch test with a crack exact to 2e-11 relative on a
+/// distorted mesh (3 x 3: 2e-8). On a triangle (affine) degree + 1 points integrate the
+/// polynomial integrand exactly (it has degree 2 (p - 1), times the collapse's linear factor).
 constexpr unsigned kSubTriangleGauss = 4;
 
-struct QPoint
+/// The same for gmsh's recombined quadrilaterals, which are far less affine than the
+/// structured ones: the patch test with a crack measured 4e-5 relative at 4 x 4, 7e-7 at
+/// 6 x 6, 1e-8 at 8 x 8 and below 1e-9 at 12 x 12. Only cut cells pay for it.
+constexpr unsigned kSubTriangleGaussUnstructured = 12;
+
+/// Quadrature points of one cell in one flat array: per point jxw, x, y, then the scalar
+/// shape values N_k and their real-space gradients (d/dx for all k, then d/dy), k < nk.
+/// One layout for the standard and the cut-cell quadratures; kept flat so that a cached
+/// particle of Q1 cells costs what it did with fixed arrays.
+struct QView
 {
-  std::array<double, 4> N{};  // scalar Q1 shape values
-  std::array<Vec2, 4> grad{}; // real-space gradients
-  double jxw = 0.0;           // m^2
-  Vec2 x{0.0, 0.0};           // m
-  int H = 1;                  // Heaviside value here
+  const double* p;
+  unsigned nk;
+  double jxw() const { return p[0]; }
+  Vec2 x() const { return Vec2(p[1], p[2]); }
+  double N(unsigned k) const { return p[3 + k]; }
+  Vec2 grad(unsigned k) const { return Vec2(p[3 + nk + k], p[3 + 2 * nk + k]); }
 };
+
+constexpr unsigned q_stride(unsigned nk)
+{
+  return 3 + 3 * nk;
+}
 
 struct CellCrack
 {
@@ -90,7 +114,8 @@ struct CellCrack
   } state = untouched;
   int side = 1;             // H of the whole cell when not cut
   Vec2 a{0, 0}, b{0, 0};    // chord, in path order
-  std::vector<QPoint> quad; // sub-cell quadrature when cut
+  std::vector<double> quad; // sub-cell quadrature when cut (QView layout)
+  std::vector<int> quad_H;  // Heaviside value at each of its points
   double area_plus = 0.0, area_minus = 0.0;
 };
 
@@ -126,6 +151,30 @@ std::vector<Vec2> clip_half_plane(const std::vector<Vec2>& poly, const Vec2& p0,
   return out;
 }
 
+bool is_simplex(ElementType e)
+{
+  return e == ElementType::p1 || e == ElementType::p2;
+}
+
+unsigned element_degree(ElementType e)
+{
+  return e == ElementType::q2 || e == ElementType::p2 ? 2 : 1;
+}
+
+std::unique_ptr<d2::Mapping<2>> make_mapping(bool simplex)
+{
+  if (simplex)
+    return std::make_unique<d2::MappingFE<2>>(d2::FE_SimplexP<2>(1));
+  return std::make_unique<d2::MappingQ<2>>(1);
+}
+
+std::unique_ptr<d2::FiniteElement<2>> make_scalar_fe(bool simplex, unsigned degree)
+{
+  if (simplex)
+    return std::make_unique<d2::FE_SimplexP<2>>(degree);
+  return std::make_unique<d2::FE_Q<2>>(degree);
+}
+
 double polygon_area(const std::vector<Vec2>& p)
 {
   double a = 0.0;
@@ -146,13 +195,22 @@ struct XfemModel::Impl
   Mat3 D; // Pa, Voigt (xx, yy, xy engineering)
   HoekBrown hb;
 
+  // --- element (CrackDef::element) ---
+  bool simplex = false; // triangles (p1, p2) or quadrilaterals (q1, q2)
+  unsigned degree = 1;
+  unsigned nv = 4; // vertices per cell
+  unsigned nk = 4; // scalar shape functions per cell
+  unsigned n_vertices = 0;
+
   // --- deal.II objects ---
   d2::Triangulation<2> tria;
-  d2::MappingQ<2> mapping{1};
-  d2::FE_Q<2> fe_scalar{1};
+  std::unique_ptr<d2::Mapping<2>> mapping_owner;
+  std::unique_ptr<d2::FiniteElement<2>> fe_owner;
+  const d2::Mapping<2>& mapping;         // MappingQ(1) or MappingFE(FE_SimplexP(1))
+  const d2::FiniteElement<2>& fe_scalar; // FE_Q(degree) or FE_SimplexP(degree)
   d2::hp::FECollection<2> fe_collection;
   d2::DoFHandler<2> dof_handler;
-  std::array<std::vector<int>, 2> local_comp, local_k; // per fe index: component, Q1 index
+  std::array<std::vector<int>, 2> local_comp, local_k; // per fe index: component, shape index
   d2::AffineConstraints<double> constraints;
   d2::SparsityPattern sparsity;
   d2::SparseMatrix<double> K_full, K_cond;
@@ -172,11 +230,15 @@ struct XfemModel::Impl
 
   // --- mesh ---
   std::vector<Vec2> nodes;
-  std::vector<std::array<unsigned, 4>> cells;
+  // Nodes: the mesh vertices first (their deal.II vertex indices), then for degree 2 one
+  // node per edge and (quadrilaterals) one per cell: the support points of fe_scalar.
+  std::vector<std::array<unsigned, 4>> cells; // vertices (lexicographic; triangles: 3, ccw)
+  std::vector<std::array<unsigned, kMaxShape>> cell_nodes; // node of each shape function
   std::vector<d2::DoFHandler<2>::active_cell_iterator> cell_it;
   std::vector<Vec2> cell_centroid;
   std::vector<double> cell_area;
-  std::vector<std::array<QPoint, 4>> cell_quad; // 2 x 2 Gauss
+  unsigned nq = 0;               // standard quadrature points per cell
+  std::vector<double> cell_quad; // QGauss(degree + 1) / QGaussSimplex(degree + 1), QView layout
   std::vector<std::vector<unsigned>> node_cells;
   struct BoundaryFace
   {
@@ -218,9 +280,12 @@ struct XfemModel::Impl
 
   Impl(const ConvexPolygon& s, const MaterialDef& m, double t, const CrackDef& d,
        const XfemOptions& o)
-      : shape(s), def(d), options(o), thickness(t)
+      : shape(s), def(d), options(o), thickness(t), simplex(is_simplex(d.element)),
+        degree(element_degree(d.element)), nv(simplex ? 3 : 4),
+        mapping_owner(make_mapping(simplex)), fe_owner(make_scalar_fe(simplex, degree)),
+        mapping(*mapping_owner), fe_scalar(*fe_owner)
   {
-    require_supported(d, "XfemModel");
+    nk = fe_scalar.n_dofs_per_cell();
     require(m.youngs_modulus > 0.0 && std::isfinite(m.youngs_modulus),
             "material '" + m.name + "' needs a positive Young's modulus", "set youngs_modulus");
     require(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5,
@@ -247,7 +312,10 @@ struct XfemModel::Impl
     support = d.support == SupportScheme::inertia_relief ? Support::inertia_relief
                                                          : Support::statically_determinate;
 
-    fe_collection.push_back(d2::FESystem<2>(fe_scalar, 2, d2::FE_Nothing<2>(1, true), 2));
+    const d2::ReferenceCell cell_type =
+        simplex ? d2::ReferenceCells::Triangle : d2::ReferenceCells::Quadrilateral;
+    fe_collection.push_back(
+        d2::FESystem<2>(fe_scalar, 2, d2::FE_Nothing<2>(cell_type, 1, true), 2));
     fe_collection.push_back(d2::FESystem<2>(fe_scalar, 2, fe_scalar, 2));
     for (unsigned f = 0; f < 2; ++f)
       for (unsigned i = 0; i < fe_collection[f].n_dofs_per_cell(); ++i)
@@ -265,15 +333,17 @@ struct XfemModel::Impl
   // ---------------------------------------------------------------------------------------
   void build_mesh()
   {
-    const QuadMesh mesh = make_structured_quad_mesh(shape, def.target_elements);
+    const CellMesh mesh = def.mesh == MeshKind::unstructured
+                              ? make_unstructured_mesh(shape, def.target_elements, simplex)
+                              : make_structured_mesh(shape, def.target_elements, simplex);
     std::vector<d2::Point<2>> vertices;
     for (const Vec2& x : mesh.nodes)
       vertices.emplace_back(x.x(), x.y());
     std::vector<d2::CellData<2>> cell_data;
     for (const auto& c : mesh.cells)
     {
-      d2::CellData<2> cd;
-      for (unsigned v = 0; v < 4; ++v)
+      d2::CellData<2> cd(nv);
+      for (unsigned v = 0; v < nv; ++v)
         cd.vertices[v] = c[v];
       cell_data.push_back(cd);
     }
@@ -283,75 +353,123 @@ struct XfemModel::Impl
     nodes.clear();
     for (const auto& p : tv)
       nodes.push_back(to_vec(p));
-    node_cells.assign(nodes.size(), {});
+    n_vertices = static_cast<unsigned>(nodes.size());
 
-    const d2::QGauss<2> gauss(2);
+    const d2::Quadrature<2> gauss = simplex ? d2::Quadrature<2>(d2::QGaussSimplex<2>(degree + 1))
+                                            : d2::Quadrature<2>(d2::QGauss<2>(degree + 1));
+    nq = gauss.size();
     d2::FEValues<2> fv(mapping, fe_scalar, gauss,
                        d2::update_values | d2::update_gradients | d2::update_JxW_values |
                            d2::update_quadrature_points);
+    const auto& unit_support = fe_scalar.get_unit_support_points();
+    // Degree 2: shape function nv + l is the node of line l, nv + n_lines the cell's own.
+    std::vector<unsigned> line_node(tria.n_raw_lines(), UINT32_MAX);
+    const unsigned stride = q_stride(nk);
     for (const auto& cell : dof_handler.active_cell_iterators())
     {
       const unsigned c = static_cast<unsigned>(cell_it.size());
       cell_it.push_back(cell);
-      std::array<unsigned, 4> v{};
-      for (unsigned k = 0; k < 4; ++k)
-      {
+      std::array<unsigned, 4> v{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX};
+      for (unsigned k = 0; k < nv; ++k)
         v[k] = cell->vertex_index(k);
-        node_cells[v[k]].push_back(c);
-      }
       cells.push_back(v);
+      std::array<unsigned, kMaxShape> cn{};
+      for (unsigned k = 0; k < nk; ++k)
+      {
+        if (k < nv)
+          cn[k] = v[k];
+        else if (k < nv + cell->n_lines())
+        {
+          unsigned& id = line_node[cell->line(k - nv)->index()];
+          if (id == UINT32_MAX)
+          {
+            id = static_cast<unsigned>(nodes.size());
+            nodes.push_back(Vec2::Zero());
+          }
+          cn[k] = id;
+        }
+        else
+        {
+          cn[k] = static_cast<unsigned>(nodes.size());
+          nodes.push_back(Vec2::Zero());
+        }
+        if (k >= nv)
+          nodes[cn[k]] = from_unit(c, to_vec(unit_support[k]));
+      }
+      cell_nodes.push_back(cn);
       fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell));
-      std::array<QPoint, 4> q;
       double a = 0.0;
       Vec2 xc(0, 0);
-      for (unsigned p = 0; p < 4; ++p)
+      const std::size_t base = cell_quad.size();
+      cell_quad.resize(base + nq * stride);
+      for (unsigned p = 0; p < nq; ++p)
       {
-        for (unsigned k = 0; k < 4; ++k)
+        double* q = &cell_quad[base + p * stride];
+        q[0] = fv.JxW(p);
+        q[1] = fv.quadrature_point(p)[0];
+        q[2] = fv.quadrature_point(p)[1];
+        for (unsigned k = 0; k < nk; ++k)
         {
-          q[p].N[k] = fv.shape_value(k, p);
-          q[p].grad[k] = to_vec(d2::Point<2>(fv.shape_grad(k, p)));
+          const auto g = fv.shape_grad(k, p);
+          q[3 + k] = fv.shape_value(k, p);
+          q[3 + nk + k] = g[0];
+          q[3 + 2 * nk + k] = g[1];
         }
-        q[p].jxw = fv.JxW(p);
-        q[p].x = to_vec(fv.quadrature_point(p));
-        a += q[p].jxw;
-        xc += q[p].jxw * q[p].x;
+        a += q[0];
+        xc += q[0] * Vec2(q[1], q[2]);
       }
-      cell_quad.push_back(q);
       cell_area.push_back(a);
       cell_centroid.push_back(xc / a);
       area += a;
       centroid += xc;
-      for (unsigned f = 0; f < 4; ++f)
+      const d2::ReferenceCell rc = cell->reference_cell();
+      for (unsigned f = 0; f < cell->n_faces(); ++f)
         if (cell->face(f)->at_boundary())
         {
-          const unsigned i0 = d2::GeometryInfo<2>::face_to_cell_vertices(f, 0);
-          const unsigned i1 = d2::GeometryInfo<2>::face_to_cell_vertices(f, 1);
-          const auto u0 = d2::GeometryInfo<2>::unit_cell_vertex(i0);
-          const auto u1 = d2::GeometryInfo<2>::unit_cell_vertex(i1);
+          const unsigned i0 = rc.face_to_cell_vertices(f, 0, 1);
+          const unsigned i1 = rc.face_to_cell_vertices(f, 1, 1);
+          const auto u0 = rc.template vertex<2>(i0);
+          const auto u1 = rc.template vertex<2>(i1);
           boundary_faces.push_back({c, nodes[v[i0]], nodes[v[i1]], to_vec(u0), to_vec(u1)});
         }
     }
+    node_cells.assign(nodes.size(), {});
+    for (unsigned c = 0; c < cells.size(); ++c)
+      for (unsigned k = 0; k < nk; ++k)
+        node_cells[cell_nodes[c][k]].push_back(c);
     centroid /= area;
-    for (const auto& q : cell_quad)
-      for (const QPoint& p : q)
-        polar += p.jxw * (p.x - centroid).squaredNorm();
+    for (std::size_t i = 0; i < cell_quad.size(); i += stride)
+      polar += cell_quad[i] * (Vec2(cell_quad[i + 1], cell_quad[i + 2]) - centroid).squaredNorm();
     h = std::sqrt(area / static_cast<double>(cells.size()));
   }
 
-  /// Reference coordinates of `x` in cell c (bilinear map inverted by Newton).
-  Vec2 to_unit(unsigned c, const Vec2& x) const
+  /// Jacobian d x / d u of the (bilinear or affine) map of cell c at reference point u.
+  Mat2 jacobian(unsigned c, const Vec2& u) const
   {
     const auto& v = cells[c];
-    const Vec2 &p0 = nodes[v[0]], &p1 = nodes[v[1]], &p2 = nodes[v[2]], &p3 = nodes[v[3]];
+    Mat2 J;
+    if (nv == 3)
+    {
+      J.col(0) = nodes[v[1]] - nodes[v[0]];
+      J.col(1) = nodes[v[2]] - nodes[v[0]];
+      return J;
+    }
+    const double s = u.x(), t = u.y();
+    J.col(0) = (1 - t) * (nodes[v[1]] - nodes[v[0]]) + t * (nodes[v[3]] - nodes[v[2]]);
+    J.col(1) = (1 - s) * (nodes[v[2]] - nodes[v[0]]) + s * (nodes[v[3]] - nodes[v[1]]);
+    return J;
+  }
+
+  /// Reference coordinates of `x` in cell c (affine map inverted directly, bilinear map by
+  /// Newton).
+  Vec2 to_unit(unsigned c, const Vec2& x) const
+  {
+    if (nv == 3)
+      return jacobian(c, Vec2::Zero()).inverse() * (x - nodes[cells[c][0]]);
     Vec2 u(0.5, 0.5);
     for (int it = 0; it < kMaxInverseMapIterations; ++it)
     {
-      const double s = u.x(), t = u.y();
-      const Vec2 f = (1 - s) * (1 - t) * p0 + s * (1 - t) * p1 + (1 - s) * t * p2 + s * t * p3 - x;
-      Mat2 J;
-      J.col(0) = (1 - t) * (p1 - p0) + t * (p3 - p2);
-      J.col(1) = (1 - s) * (p2 - p0) + s * (p3 - p1);
-      const Vec2 du = J.partialPivLu().solve(f);
+      const Vec2 du = jacobian(c, u).partialPivLu().solve(from_unit(c, u) - x);
       u -= du;
       if (du.norm() < kInverseMapTolerance)
         break;
@@ -363,15 +481,32 @@ struct XfemModel::Impl
   {
     const auto& v = cells[c];
     const double s = u.x(), t = u.y();
+    if (nv == 3)
+      return (1 - s - t) * nodes[v[0]] + s * nodes[v[1]] + t * nodes[v[2]];
     return (1 - s) * (1 - t) * nodes[v[0]] + s * (1 - t) * nodes[v[1]] + (1 - s) * t * nodes[v[2]] +
            s * t * nodes[v[3]];
   }
 
-  /// Cell corners counter-clockwise.
+  /// Cell corners counter-clockwise (the first nv of them).
   std::array<Vec2, 4> ccw(unsigned c) const
   {
     const auto& v = cells[c];
+    if (nv == 3)
+      return {nodes[v[0]], nodes[v[1]], nodes[v[2]], nodes[v[2]]};
     return {nodes[v[0]], nodes[v[1]], nodes[v[3]], nodes[v[2]]};
+  }
+
+  /// Real-space shape values and gradients of cell c at reference point u.
+  void shape_at(unsigned c, const Vec2& u, std::array<double, kMaxShape>& N,
+                std::array<Vec2, kMaxShape>& grad) const
+  {
+    const Mat2 Jinv_t = jacobian(c, u).inverse().transpose();
+    const d2::Point<2> up(u.x(), u.y());
+    for (unsigned k = 0; k < nk; ++k)
+    {
+      N[k] = fe_scalar.shape_value(k, up);
+      grad[k] = Jinv_t * to_vec(d2::Point<2>(fe_scalar.shape_grad(k, up)));
+    }
   }
 
   /// Smallest signed distance (inside positive) from x to the edges of cell c.
@@ -379,9 +514,9 @@ struct XfemModel::Impl
   {
     const auto p = ccw(c);
     double m = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 4; ++i)
+    for (unsigned i = 0; i < nv; ++i)
     {
-      const Vec2 e = p[(i + 1) % 4] - p[i];
+      const Vec2 e = p[(i + 1) % nv] - p[i];
       m = std::min(m, cross(e, x - p[i]) / e.norm());
     }
     return m;
@@ -413,9 +548,9 @@ struct XfemModel::Impl
     t0 = 0.0;
     t1 = 1.0;
     const double tol = widen * h;
-    for (int i = 0; i < 4; ++i)
+    for (unsigned i = 0; i < nv; ++i)
     {
-      const Vec2 e = p[(i + 1) % 4] - p[i];
+      const Vec2 e = p[(i + 1) % nv] - p[i];
       const Vec2 n = Vec2(e.y(), -e.x()) / e.norm(); // outward
       const double num = n.dot(a - p[i]) - tol;      // <= 0 inside
       const double den = n.dot(d);
@@ -438,9 +573,9 @@ struct XfemModel::Impl
   {
     const auto p = ccw(c);
     double t_exit = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < 4; ++i)
+    for (unsigned i = 0; i < nv; ++i)
     {
-      const Vec2 e = p[(i + 1) % 4] - p[i];
+      const Vec2 e = p[(i + 1) % nv] - p[i];
       const Vec2 n = Vec2(e.y(), -e.x()) / e.norm();
       const double den = n.dot(d);
       if (den > 0.0)
@@ -494,8 +629,8 @@ struct XfemModel::Impl
     for (unsigned c = 0; c < cells.size(); ++c)
     {
       const auto p = ccw(c);
-      for (int i = 0; i < 4; ++i)
-        if (distance_to_segment(x, p[i], p[(i + 1) % 4]) < kOnBoundaryTolerance * h)
+      for (unsigned i = 0; i < nv; ++i)
+        if (distance_to_segment(x, p[i], p[(i + 1) % nv]) < kOnBoundaryTolerance * h)
           return true;
     }
     return false;
@@ -504,23 +639,22 @@ struct XfemModel::Impl
   /// Nodes that lose their enrichment because a tip is on their edge (or on them).
   void tip_nodes(const Vec2& tip, std::vector<unsigned>& out) const
   {
-    for (unsigned n = 0; n < nodes.size(); ++n)
+    for (unsigned n = 0; n < n_vertices; ++n)
       if ((nodes[n] - tip).norm() < kOnBoundaryTolerance * h)
       {
         out.push_back(n);
         return;
       }
+    // The edges holding the tip: all their nodes (degree 2: the edge node too).
     for (unsigned c = 0; c < cells.size(); ++c)
     {
-      const auto& v = cells[c];
-      const std::array<std::array<unsigned, 2>, 4> edges{
-          {{v[0], v[1]}, {v[1], v[3]}, {v[3], v[2]}, {v[2], v[0]}}};
-      for (const auto& e : edges)
-        if (distance_to_segment(tip, nodes[e[0]], nodes[e[1]]) < kOnBoundaryTolerance * h)
-        {
-          out.push_back(e[0]);
-          out.push_back(e[1]);
-        }
+      const auto p = ccw(c);
+      for (unsigned i = 0; i < nv; ++i)
+        if (distance_to_segment(tip, p[i], p[(i + 1) % nv]) < kOnBoundaryTolerance * h)
+          for (unsigned k = 0; k < nk; ++k)
+            if (distance_to_segment(nodes[cell_nodes[c][k]], p[i], p[(i + 1) % nv]) <
+                kOnBoundaryTolerance * h)
+              out.push_back(cell_nodes[c][k]);
     }
   }
 
@@ -577,7 +711,7 @@ struct XfemModel::Impl
       const Vec2 dir = cc.b - cc.a;
       const Vec2 n(-dir.y(), dir.x()); // left normal: the + side
       const auto corners = ccw(c);
-      const std::vector<Vec2> quad(corners.begin(), corners.end());
+      const std::vector<Vec2> quad(corners.begin(), corners.begin() + nv);
       const std::vector<Vec2> plus = clip_half_plane(quad, cc.a, n, 1.0);
       const std::vector<Vec2> minus = clip_half_plane(quad, cc.a, n, -1.0);
       const double ap = plus.size() >= 3 ? polygon_area(plus) : 0.0;
@@ -596,18 +730,18 @@ struct XfemModel::Impl
       if (crack_cells[c].state == CellCrack::cut)
       {
         const CellCrack& cc = crack_cells[c];
-        for (unsigned k = 0; k < 4; ++k)
+        for (unsigned k = 0; k < nk; ++k)
         {
-          const double s = cross(cc.b - cc.a, nodes[cells[c][k]] - cc.a);
+          const double s = cross(cc.b - cc.a, nodes[cell_nodes[c][k]] - cc.a);
           if (std::abs(s) > kOnBoundaryTolerance * h * (cc.b - cc.a).norm())
-            node_H[cells[c][k]] = s > 0.0 ? 1 : -1;
+            node_H[cell_nodes[c][k]] = s > 0.0 ? 1 : -1;
         }
       }
     std::vector<char> candidate(nodes.size(), 0);
     for (unsigned c = 0; c < cells.size(); ++c)
       if (crack_cells[c].state == CellCrack::cut)
-        for (unsigned k = 0; k < 4; ++k)
-          candidate[cells[c][k]] = 1;
+        for (unsigned k = 0; k < nk; ++k)
+          candidate[cell_nodes[c][k]] = 1;
     if (path.size() >= 2)
       for (unsigned n = 0; n < nodes.size(); ++n)
         if (distance_to_path(nodes[n]) < kOnBoundaryTolerance * h)
@@ -647,14 +781,20 @@ struct XfemModel::Impl
     dirty = true;
   }
 
+  unsigned sub_gauss_quads() const
+  {
+    return (def.mesh == MeshKind::unstructured ? kSubTriangleGaussUnstructured
+                                               : kSubTriangleGauss) +
+           degree - 1;
+  }
+
   void build_sub_quadrature(unsigned c, const std::vector<Vec2>& plus,
                             const std::vector<Vec2>& minus, CellCrack& cc)
   {
-    const d2::QGauss<1> g(kSubTriangleGauss);
+    const d2::QGauss<1> g(simplex ? degree + 1 : sub_gauss_quads());
     std::vector<d2::Point<2>> points;
     std::vector<double> weights;
     std::vector<int> sides;
-    const auto& v = cells[c];
     for (int s = 0; s < 2; ++s)
     {
       // Real-space sub-triangles; their Gauss points go to the reference cell with weights
@@ -673,12 +813,9 @@ struct XfemModel::Impl
             const double a = g.point(i)[0], b = g.point(j)[0];
             const Vec2 x = v0 + a * ((1 - b) * (v1 - v0) + b * (v2 - v0));
             const Vec2 u = to_unit(c, x);
-            const double us = u.x(), ut = u.y();
-            Mat2 J;
-            J.col(0) = (1 - ut) * (nodes[v[1]] - nodes[v[0]]) + ut * (nodes[v[3]] - nodes[v[2]]);
-            J.col(1) = (1 - us) * (nodes[v[2]] - nodes[v[0]]) + us * (nodes[v[3]] - nodes[v[1]]);
             points.emplace_back(u.x(), u.y());
-            weights.push_back(g.weight(i) * g.weight(j) * a * two_area / J.determinant());
+            weights.push_back(g.weight(i) * g.weight(j) * a * two_area /
+                              jacobian(c, u).determinant());
             sides.push_back(H);
           }
       }
@@ -688,27 +825,31 @@ struct XfemModel::Impl
                        d2::update_values | d2::update_gradients | d2::update_JxW_values |
                            d2::update_quadrature_points);
     fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell_it[c]));
-    cc.quad.resize(points.size());
+    const unsigned stride = q_stride(nk);
+    cc.quad.resize(points.size() * stride);
+    cc.quad_H = sides;
     cc.area_plus = cc.area_minus = 0.0;
     for (unsigned p = 0; p < points.size(); ++p)
     {
-      QPoint& q = cc.quad[p];
-      for (unsigned k = 0; k < 4; ++k)
+      double* q = &cc.quad[p * stride];
+      q[0] = fv.JxW(p);
+      q[1] = fv.quadrature_point(p)[0];
+      q[2] = fv.quadrature_point(p)[1];
+      for (unsigned k = 0; k < nk; ++k)
       {
-        q.N[k] = fv.shape_value(k, p);
-        q.grad[k] = to_vec(d2::Point<2>(fv.shape_grad(k, p)));
+        const auto gr = fv.shape_grad(k, p);
+        q[3 + k] = fv.shape_value(k, p);
+        q[3 + nk + k] = gr[0];
+        q[3 + 2 * nk + k] = gr[1];
       }
-      q.jxw = fv.JxW(p);
-      q.x = to_vec(fv.quadrature_point(p));
-      q.H = sides[p];
-      (q.H > 0 ? cc.area_plus : cc.area_minus) += q.jxw;
+      (sides[p] > 0 ? cc.area_plus : cc.area_minus) += q[0];
     }
   }
 
   bool cell_enriched(unsigned c) const
   {
-    for (unsigned k = 0; k < 4; ++k)
-      if (node_enriched[cells[c][k]])
+    for (unsigned k = 0; k < nk; ++k)
+      if (node_enriched[cell_nodes[c][k]])
         return true;
     return false;
   }
@@ -748,7 +889,7 @@ struct XfemModel::Impl
   /// values N, gradients G and Heaviside value H: phi_i = factor_i N_k e_d.
   double factor(unsigned c, int comp, int k, int H) const
   {
-    return comp >= 2 ? static_cast<double>(H - node_H[cells[c][k]]) : 1.0;
+    return comp >= 2 ? static_cast<double>(H - node_H[cell_nodes[c][k]]) : 1.0;
   }
 
   void local_system(unsigned c, unsigned fe_index, d2::FullMatrix<double>& Ke,
@@ -761,37 +902,39 @@ struct XfemModel::Impl
     S.assign(3 * n, 0.0);
     const CellCrack& cc = crack_cells[c];
     const bool use_sub = cc.state == CellCrack::cut && fe_index == 1;
-    const std::size_t nq = use_sub ? cc.quad.size() : 4;
+    const unsigned stride = q_stride(nk);
+    const std::size_t n_points = use_sub ? cc.quad_H.size() : nq;
+    const double* qdata = use_sub ? cc.quad.data() : &cell_quad[c * nq * stride];
     const auto& comp = local_comp[fe_index];
     const auto& kk = local_k[fe_index];
     std::array<Vec3, kMaxLocalDofs> B;
     std::array<Vec2, kMaxLocalDofs> phi;
-    for (std::size_t q = 0; q < nq; ++q)
+    for (std::size_t q = 0; q < n_points; ++q)
     {
-      QPoint qp = use_sub ? cc.quad[q] : cell_quad[c][q];
-      if (!use_sub)
-        qp.H = cc.side;
+      const QView qp{qdata + q * stride, nk};
+      const int H = use_sub ? cc.quad_H[q] : cc.side;
       for (unsigned i = 0; i < n; ++i)
       {
         const int k = kk[i], d = comp[i] % 2;
-        const double f = factor(c, comp[i], k, qp.H);
-        const Vec2 g = f * qp.grad[k];
+        const double f = factor(c, comp[i], k, H);
+        const Vec2 g = f * qp.grad(k);
         B[i] = d == 0 ? Vec3(g.x(), 0.0, g.y()) : Vec3(0.0, g.y(), g.x());
         phi[i] = Vec2::Zero();
-        phi[i][d] = f * qp.N[k];
+        phi[i][d] = f * qp.N(k);
       }
-      const Vec2 r = qp.x - centroid;
+      const double jxw = qp.jxw();
+      const Vec2 r = qp.x() - centroid;
       const std::array<Vec2, 3> body{Vec2(-1.0 / area, 0.0), Vec2(0.0, -1.0 / area),
                                      Vec2(r.y(), -r.x()) / polar};
       for (unsigned i = 0; i < n; ++i)
       {
         const Vec3 DB = D * B[i];
         for (unsigned j = 0; j < n; ++j)
-          Ke(j, i) += thickness * qp.jxw * B[j].dot(DB);
+          Ke(j, i) += thickness * jxw * B[j].dot(DB);
         for (int m = 0; m < 3; ++m)
-          fb[m](i) += qp.jxw * phi[i].dot(body[m]);
+          fb[m](i) += jxw * phi[i].dot(body[m]);
         for (int r3 = 0; r3 < 3; ++r3)
-          S[r3 * n + i] += qp.jxw * DB[r3] / cell_area[c];
+          S[r3 * n + i] += jxw * DB[r3] / cell_area[c];
       }
     }
   }
@@ -812,7 +955,7 @@ struct XfemModel::Impl
       local.resize(fe_collection[f].n_dofs_per_cell());
       cell_it[c]->get_dof_indices(local);
       for (unsigned i = 0; i < local.size(); ++i)
-        node_dof[cells[c][local_k[f][i]]][local_comp[f][i]] = static_cast<unsigned>(local[i]);
+        node_dof[cell_nodes[c][local_k[f][i]]][local_comp[f][i]] = static_cast<unsigned>(local[i]);
       cell_dofs.insert(cell_dofs.end(), local.begin(), local.end());
       cell_dof_offset[c + 1] = static_cast<unsigned>(cell_dofs.size());
     }
@@ -1069,16 +1212,9 @@ struct XfemModel::Impl
         }
     require(c >= 0, "probe point lies outside the particle", "", "XfemModel");
     const unsigned cu = static_cast<unsigned>(c);
-    const Vec2 ur = to_unit(cu, x);
-    const auto& v = cells[cu];
-    const double s = ur.x(), t = ur.y();
-    const std::array<double, 4> N{(1 - s) * (1 - t), s * (1 - t), (1 - s) * t, s * t};
-    const std::array<Vec2, 4> dN{Vec2(-(1 - t), -(1 - s)), Vec2(1 - t, -s), Vec2(-t, 1 - s),
-                                 Vec2(t, s)};
-    Mat2 J = Mat2::Zero();
-    for (int k = 0; k < 4; ++k)
-      J += nodes[v[k]] * dN[k].transpose();
-    const Mat2 Jinv_t = J.inverse().transpose();
+    std::array<double, kMaxShape> N;
+    std::array<Vec2, kMaxShape> dN; // real-space gradients
+    shape_at(cu, to_unit(cu, x), N, dN);
     const CellCrack& cc = crack_cells[cu];
     int H = cc.side;
     if (cc.state == CellCrack::cut)
@@ -1095,7 +1231,7 @@ struct XfemModel::Impl
       const double fac = factor(cu, comp, k, H);
       const double ui = u(cell_dofs[i]);
       uu[comp % 2] += fac * N[k] * ui;
-      G.row(comp % 2) += fac * ui * (Jinv_t * dN[k]).transpose();
+      G.row(comp % 2) += fac * ui * dN[k].transpose();
     }
     if (disp)
       *disp = uu;
@@ -1127,9 +1263,17 @@ const std::vector<Vec2>& XfemModel::nodes() const
 {
   return impl_->nodes;
 }
+std::size_t XfemModel::n_vertices() const
+{
+  return impl_->n_vertices;
+}
 const std::vector<std::array<unsigned, 4>>& XfemModel::cells() const
 {
   return impl_->cells;
+}
+unsigned XfemModel::vertices_per_cell() const
+{
+  return impl_->nv;
 }
 double XfemModel::element_size() const
 {

@@ -94,21 +94,9 @@ struct TipCandidate
 };
 } // namespace
 
-void require_supported(const CrackDef& def, const std::string& where)
-{
-  require(def.element == ElementType::q1,
-          "crack.element = p1/q2 is not yet implemented in the xfem solver",
-          "use crack.element = \"q1\" (FE_Q(1) on quadrilaterals, the default)", where);
-  require(def.mesh == MeshKind::structured,
-          "crack.mesh = \"unstructured\" is not yet implemented in the xfem solver",
-          "use crack.mesh = \"structured\" (the default)", where);
-}
-
 XfemSolver::XfemSolver(const CrackDef& def, const XfemOptions& options)
     : def_(def), options_(options), cache_(std::make_unique<Cache>())
 {
-  // Fail early, with the hint, for options that are not available.
-  require_supported(def, "XfemSolver");
   require(def.target_elements >= 4, "crack.target_elements must be at least 4",
           "the paper uses about 120 elements per particle", "XfemSolver");
 }
@@ -213,9 +201,12 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
     path = {model->exit_point(c, e.centroid, -d), model->exit_point(c, e.centroid, d)};
     model->set_crack(path);
     path = model->crack_path();
-    model->solve(input.loads);
-    ++result.n_solves;
     changed = true;
+    if (!(model->on_boundary(path.front()) && model->on_boundary(path.back())))
+    {
+      model->solve(input.loads);
+      ++result.n_solves;
+    }
   }
 
   // Propagation: one element per step at the weakest open tip.
@@ -265,10 +256,14 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
     else
       path.push_back(grown);
     model->set_crack(path);
-    model->solve(input.loads);
-    ++result.n_solves;
     ++detail.n_growth_steps;
     changed = true;
+    // Through the particle: it is broken, and the two pieces would have no unique static
+    // solution (a singular matrix), so there is nothing more to solve.
+    if (model->on_boundary(path.front()) && model->on_boundary(path.back()))
+      break;
+    model->solve(input.loads);
+    ++result.n_solves;
   }
 
   if (with_detail)

@@ -327,21 +327,5 @@ TEST(XfemModel, CrackToPolygonVertexSplits)
   EXPECT_NEAR(pieces.left->area() + pieces.right->area(), 1.0, 1e-12);
 }
 
-TEST(XfemModel, UnavailableOptionsAreRefusedWithAHint)
-{
-  CrackDef def;
-  def.mesh = MeshKind::unstructured;
-  try
-  {
-    XfemModel model(regular(6, 1.0), rock(), 1.0, def);
-    FAIL() << "no error";
-  }
-  catch (const Error& e)
-  {
-    EXPECT_NE(std::string(e.what()).find("not yet implemented"), std::string::npos);
-    EXPECT_FALSE(e.hint().empty());
-  }
-}
-
 } // namespace
 } // namespace rubble::fem

@@ -334,7 +334,7 @@ TEST(FemLineSolver, BrazilianDiskSplitsAlongBestFitLineOfFailedElements)
   EXPECT_EQ(solver.analyse(one).outcome, CrackOutcome::no_crack);
 }
 
-TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
+TEST(XfemSolver, RegisteredAsXfemWithEveryElementAndMesh)
 {
   BackendRegistry registry;
   register_solvers(registry);
@@ -345,11 +345,13 @@ TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
   scene.crack.solver = "fem_line";
   EXPECT_EQ(registry.make_crack_solver(scene)->name(), "fem_line");
   scene.crack.solver = "xfem";
-  scene.crack.mesh = MeshKind::unstructured;
-  EXPECT_THROW(registry.make_crack_solver(scene), Error);
-  scene.crack.mesh = MeshKind::structured;
-  scene.crack.element = ElementType::p1;
-  EXPECT_THROW(registry.make_crack_solver(scene), Error);
+  for (MeshKind mesh : {MeshKind::structured, MeshKind::unstructured})
+    for (ElementType e : {ElementType::q1, ElementType::p1, ElementType::q2, ElementType::p2})
+    {
+      scene.crack.mesh = mesh;
+      scene.crack.element = e;
+      EXPECT_EQ(registry.make_crack_solver(scene)->name(), "xfem");
+    }
 }
 
 } // namespace

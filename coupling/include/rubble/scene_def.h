@@ -118,7 +118,8 @@ enum class ElementType
 {
   q1, ///< FE_Q(1) on quadrilaterals (default)
   p1, ///< FE_SimplexP(1) on triangles (the paper's)
-  q2  ///< FE_Q(2), accuracy option
+  q2, ///< FE_Q(2), accuracy option
+  p2  ///< FE_SimplexP(2) on triangles, accuracy option
 };
 enum class MeshKind
 {

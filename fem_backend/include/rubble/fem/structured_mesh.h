@@ -39,6 +39,22 @@ struct QuadMesh
 /// no valid mesh results (not seen for convex input; it would be a bug).
 QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cells);
 
+/// A mesh of one polygon in the form the XFEM model takes (no deal.II types).
+struct CellMesh
+{
+  std::vector<Vec2> nodes; ///< m
+  /// Vertex indices per cell: quadrilaterals in deal.II's lexicographic order (0,0), (1,0),
+  /// (0,1), (1,1); triangles counter-clockwise (deal.II's reference triangle order).
+  std::vector<std::vector<unsigned>> cells;
+  bool triangles = false;
+};
+
+/// The structured mesh of `polygon` with about `target_cells` cells: the quadrilaterals of
+/// make_structured_quad_mesh, or (triangles) half as many quadrilaterals each split along the
+/// diagonal that gives the larger smaller triangle (a triangle's 180 degree corner is never
+/// split off as a degenerate triangle).
+CellMesh make_structured_mesh(const ConvexPolygon& polygon, int target_cells, bool triangles);
+
 /// Smallest over all cells and corners of the corner cross product divided by the cell area;
 /// > 0 for a mesh of strictly convex cells, 0 for a cell with a straight (180 deg) corner.
 double min_corner_quality(const QuadMesh& mesh);

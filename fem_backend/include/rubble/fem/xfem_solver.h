@@ -109,17 +109,12 @@ struct Reactions
   std::vector<std::pair<unsigned, Vec2>> nodal;
 };
 
-/// Throws rubble::Error, with a hint, for crack options the xfem solver does not offer yet
-/// (element p1/q2, unstructured mesh). `where` names the caller in the message.
-void require_supported(const CrackDef& def, const std::string& where);
-
 /// One particle's XFEM model. Not thread-safe; one per thread or per particle.
 class XfemModel
 {
 public:
   /// Meshes `shape` (body frame, any position) and assembles the uncracked system.
-  /// Throws rubble::Error for options that are not available (element p1/q2, unstructured
-  /// mesh) or invalid material data.
+  /// Throws rubble::Error for invalid material data (or a failed unstructured mesh).
   XfemModel(const ConvexPolygon& shape, const MaterialDef& material, double thickness,
             const CrackDef& def, const XfemOptions& options = {});
   ~XfemModel();
@@ -130,9 +125,16 @@ public:
   const ConvexPolygon& shape() const;
   std::size_t n_cells() const;
   std::size_t n_dofs() const; ///< of the current (possibly enriched) system
+  /// The FE nodes (support points): the mesh vertices first (indices < n_vertices(), the
+  /// ones cells() refers to), then for degree 2 one node per edge and (q2) one per cell.
+  /// enriched_nodes() and the nodal reactions index this list.
   const std::vector<Vec2>& nodes() const;
-  const std::vector<std::array<unsigned, 4>>& cells() const; ///< lexicographic node order
-  double element_size() const;                               ///< m, sqrt(area / n_cells)
+  std::size_t n_vertices() const;
+  /// Vertex indices per cell: quadrilaterals in deal.II's lexicographic order; triangles
+  /// (p1, p2) counter-clockwise in the first three entries, the fourth kNoVertex.
+  const std::vector<std::array<unsigned, 4>>& cells() const;
+  unsigned vertices_per_cell() const; ///< 4 (q1, q2) or 3 (p1, p2)
+  double element_size() const;        ///< m, sqrt(area / n_cells)
 
   // --- crack ------------------------------------------------------------------------------
   /// Sets the crack (body frame polyline, >= 2 points, or empty for none) and rebuilds the
@@ -223,6 +225,9 @@ private:
   XfemOptions options_;
   std::unique_ptr<Cache> cache_;
 };
+
+/// The fourth vertex index of a triangle in XfemModel::cells().
+inline constexpr unsigned kNoVertex = 0xffffffffu;
 
 /// Relative tolerance (x element size) for a point on the boundary or on the crack.
 /// Reason: crack points are computed by ray-edge intersections, exact to ~1e-15 relative;
