@@ -16,6 +16,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <deal.II/base/multithread_info.h>
 #include <deal.II/base/quadrature.h>
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/dofs/dof_handler.h>
@@ -161,18 +162,57 @@ unsigned element_degree(ElementType e)
   return e == ElementType::q2 || e == ElementType::p2 ? 2 : 1;
 }
 
-std::unique_ptr<d2::Mapping<2>> make_mapping(bool simplex)
+/// The finite elements and mapping of one element type, built once per process and shared
+/// (read-only) by every model: constructing FE_Q and the two FESystems cost about a quarter
+/// of a first analysis (measured with callgrind on the 120-cell benchmark particle).
+/// deal.II's element, mapping and hp::FECollection objects are safe to use from several
+/// threads at once for reading (FEValues keeps its own scratch data).
+struct SharedElement
 {
-  if (simplex)
-    return std::make_unique<d2::MappingFE<2>>(d2::FE_SimplexP<2>(1));
-  return std::make_unique<d2::MappingQ<2>>(1);
-}
+  std::unique_ptr<d2::Mapping<2>> mapping;  // MappingQ(1) or MappingFE(FE_SimplexP(1))
+  std::unique_ptr<d2::FiniteElement<2>> fe; // FE_Q(degree) or FE_SimplexP(degree)
+  d2::hp::FECollection<2> fe_collection;    // {FESystem(FE,2,FE_Nothing,2), FESystem(FE,2,FE,2)}
+  std::array<std::vector<int>, 2> local_comp, local_k; // per fe index: component, shape index
 
-std::unique_ptr<d2::FiniteElement<2>> make_scalar_fe(bool simplex, unsigned degree)
+  SharedElement(bool simplex, unsigned degree)
+  {
+    if (simplex)
+    {
+      mapping = std::make_unique<d2::MappingFE<2>>(d2::FE_SimplexP<2>(1));
+      fe = std::make_unique<d2::FE_SimplexP<2>>(degree);
+    }
+    else
+    {
+      mapping = std::make_unique<d2::MappingQ<2>>(1);
+      fe = std::make_unique<d2::FE_Q<2>>(degree);
+    }
+    const d2::ReferenceCell cell_type =
+        simplex ? d2::ReferenceCells::Triangle : d2::ReferenceCells::Quadrilateral;
+    fe_collection.push_back(d2::FESystem<2>(*fe, 2, d2::FE_Nothing<2>(cell_type, 1, true), 2));
+    fe_collection.push_back(d2::FESystem<2>(*fe, 2, *fe, 2));
+    for (unsigned f = 0; f < 2; ++f)
+      for (unsigned i = 0; i < fe_collection[f].n_dofs_per_cell(); ++i)
+      {
+        const auto ci = fe_collection[f].system_to_component_index(i);
+        local_comp[f].push_back(static_cast<int>(ci.first));
+        local_k[f].push_back(static_cast<int>(ci.second));
+      }
+  }
+};
+
+const SharedElement& shared_element(bool simplex, unsigned degree)
 {
-  if (simplex)
-    return std::make_unique<d2::FE_SimplexP<2>>(degree);
-  return std::make_unique<d2::FE_Q<2>>(degree);
+  // deal.II's own task parallelism (TBB tasks inside FE construction, distribute_dofs,
+  // ...) costs more than it saves on a particle of ~100 cells, and the crack solver already
+  // analyses particles on several threads: deal.II runs its tasks inline.
+  static const bool serial = []
+  {
+    d2::MultithreadInfo::set_thread_limit(1);
+    return true;
+  }();
+  (void)serial;
+  static const SharedElement q1(false, 1), q2(false, 2), p1(true, 1), p2(true, 2);
+  return simplex ? (degree == 1 ? p1 : p2) : (degree == 1 ? q1 : q2);
 }
 
 double polygon_area(const std::vector<Vec2>& p)
@@ -204,13 +244,12 @@ struct XfemModel::Impl
 
   // --- deal.II objects ---
   d2::Triangulation<2> tria;
-  std::unique_ptr<d2::Mapping<2>> mapping_owner;
-  std::unique_ptr<d2::FiniteElement<2>> fe_owner;
+  const SharedElement& element;
   const d2::Mapping<2>& mapping;         // MappingQ(1) or MappingFE(FE_SimplexP(1))
   const d2::FiniteElement<2>& fe_scalar; // FE_Q(degree) or FE_SimplexP(degree)
-  d2::hp::FECollection<2> fe_collection;
+  const d2::hp::FECollection<2>& fe_collection;
   d2::DoFHandler<2> dof_handler;
-  std::array<std::vector<int>, 2> local_comp, local_k; // per fe index: component, shape index
+  const std::array<std::vector<int>, 2>&local_comp, &local_k; // per fe index: component, shape
   d2::AffineConstraints<double> constraints;
   d2::SparsityPattern sparsity;
   d2::SparseMatrix<double> K_full, K_cond;
@@ -282,8 +321,9 @@ struct XfemModel::Impl
        const XfemOptions& o)
       : shape(s), def(d), options(o), thickness(t), simplex(is_simplex(d.element)),
         degree(element_degree(d.element)), nv(simplex ? 3 : 4),
-        mapping_owner(make_mapping(simplex)), fe_owner(make_scalar_fe(simplex, degree)),
-        mapping(*mapping_owner), fe_scalar(*fe_owner)
+        element(shared_element(simplex, degree)), mapping(*element.mapping), fe_scalar(*element.fe),
+        fe_collection(element.fe_collection), local_comp(element.local_comp),
+        local_k(element.local_k)
   {
     nk = fe_scalar.n_dofs_per_cell();
     require(m.youngs_modulus > 0.0 && std::isfinite(m.youngs_modulus),
@@ -312,18 +352,6 @@ struct XfemModel::Impl
     support = d.support == SupportScheme::inertia_relief ? Support::inertia_relief
                                                          : Support::statically_determinate;
 
-    const d2::ReferenceCell cell_type =
-        simplex ? d2::ReferenceCells::Triangle : d2::ReferenceCells::Quadrilateral;
-    fe_collection.push_back(
-        d2::FESystem<2>(fe_scalar, 2, d2::FE_Nothing<2>(cell_type, 1, true), 2));
-    fe_collection.push_back(d2::FESystem<2>(fe_scalar, 2, fe_scalar, 2));
-    for (unsigned f = 0; f < 2; ++f)
-      for (unsigned i = 0; i < fe_collection[f].n_dofs_per_cell(); ++i)
-      {
-        const auto ci = fe_collection[f].system_to_component_index(i);
-        local_comp[f].push_back(static_cast<int>(ci.first));
-        local_k[f].push_back(static_cast<int>(ci.second));
-      }
     build_mesh();
     set_crack({});
   }
