@@ -433,16 +433,7 @@ struct XfemModel::Impl
       for (unsigned p = 0; p < nq; ++p)
       {
         double* q = &cell_quad[base + p * stride];
-        q[0] = fv.JxW(p);
-        q[1] = fv.quadrature_point(p)[0];
-        q[2] = fv.quadrature_point(p)[1];
-        for (unsigned k = 0; k < nk; ++k)
-        {
-          const auto g = fv.shape_grad(k, p);
-          q[3 + k] = fv.shape_value(k, p);
-          q[3 + nk + k] = g[0];
-          q[3 + 2 * nk + k] = g[1];
-        }
+        store_point(fv, p, q);
         a += q[0];
         xc += q[0] * Vec2(q[1], q[2]);
       }
@@ -522,6 +513,21 @@ struct XfemModel::Impl
     if (nv == 3)
       return {nodes[v[0]], nodes[v[1]], nodes[v[2]], nodes[v[2]]};
     return {nodes[v[0]], nodes[v[1]], nodes[v[3]], nodes[v[2]]};
+  }
+
+  /// Quadrature point p of `fv` in the QView layout at q.
+  void store_point(const d2::FEValues<2>& fv, unsigned p, double* q) const
+  {
+    q[0] = fv.JxW(p);
+    q[1] = fv.quadrature_point(p)[0];
+    q[2] = fv.quadrature_point(p)[1];
+    for (unsigned k = 0; k < nk; ++k)
+    {
+      const auto g = fv.shape_grad(k, p);
+      q[3 + k] = fv.shape_value(k, p);
+      q[3 + nk + k] = g[0];
+      q[3 + 2 * nk + k] = g[1];
+    }
   }
 
   /// Real-space shape values and gradients of cell c at reference point u.
@@ -860,16 +866,7 @@ struct XfemModel::Impl
     for (unsigned p = 0; p < points.size(); ++p)
     {
       double* q = &cc.quad[p * stride];
-      q[0] = fv.JxW(p);
-      q[1] = fv.quadrature_point(p)[0];
-      q[2] = fv.quadrature_point(p)[1];
-      for (unsigned k = 0; k < nk; ++k)
-      {
-        const auto gr = fv.shape_grad(k, p);
-        q[3 + k] = fv.shape_value(k, p);
-        q[3 + nk + k] = gr[0];
-        q[3 + 2 * nk + k] = gr[1];
-      }
+      store_point(fv, p, q);
       (sides[p] > 0 ? cc.area_plus : cc.area_minus) += q[0];
     }
   }

@@ -3,7 +3,7 @@
 // tests with and without an unloaded crack on a distorted mesh, a bar uncut (E A delta / L)
 // and cut through (no stiffness), the Brazilian centre stress, balanced loads giving zero
 // reactions, the stability cases (tiny, slender, sliver, random particles) and the cache.
-#include "fem/fem_test_util.h"
+#include "fem/xfem_test_util.h"
 #include "rubble/fem/unstructured_mesh.h"
 #include "rubble/fem/xfem_solver.h"
 #include "rubble/geometry/particle_generator.h"
@@ -34,17 +34,16 @@ constexpr double kAreaTolerance = 1e-12;
 constexpr double kCellCountTolerance = 0.3;
 constexpr double kUnstructuredCellCountTolerance = 0.55;
 
+using rubble::testing::Bar;
+using rubble::testing::expect_sane;
+using rubble::testing::linear_field_on_boundary;
+using rubble::testing::pentagon;
+using rubble::testing::plane_stress;
 using rubble::testing::regular;
 
 MaterialDef rock()
 {
-  MaterialDef m;
-  m.name = "sandstone";
-  m.youngs_modulus = 20.0e9;
-  m.poisson_ratio = 0.24;
-  m.ucs = 105.3e6;
-  m.hoek_brown_mi = 13.0;
-  return m;
+  return rubble::testing::sandstone();
 }
 
 struct Variant
@@ -76,40 +75,9 @@ protected:
   }
 };
 
-Eigen::Matrix3d plane_stress(const MaterialDef& m)
-{
-  const double E = m.youngs_modulus, nu = m.poisson_ratio, c = E / (1 - nu * nu);
-  Eigen::Matrix3d D;
-  D << c, c * nu, 0, c * nu, c, 0, 0, 0, c * 0.5 * (1 - nu);
-  return D;
-}
-
-std::vector<PrescribedDisplacement> linear_field_on_boundary(const XfemModel& model,
-                                                             const Eigen::Matrix2d& G)
-{
-  std::vector<PrescribedDisplacement> p;
-  for (const Vec2& x : model.nodes())
-    if (model.on_boundary(x))
-    {
-      const Vec2 u = G * x;
-      p.push_back({x, 0, u.x()});
-      p.push_back({x, 1, u.y()});
-    }
-  return p;
-}
-
 void expect_uniform_stress(const XfemModel& model, const Eigen::Vector3d& expected)
 {
-  const double scale = expected.norm();
-  for (const ElementResult& e : model.elements())
-    EXPECT_LT((e.stress - expected).norm(), kExactFe * scale);
-  for (const Vec2& probe : {Vec2(0.01, 0.02), Vec2(-0.2, 0.1), Vec2(0.3, -0.25)})
-    EXPECT_LT((model.stress_at(probe) - expected).norm(), kExactFe * scale);
-}
-
-ConvexPolygon pentagon()
-{
-  return ConvexPolygon({{-0.5, -0.4}, {0.45, -0.5}, {0.6, 0.2}, {0.05, 0.55}, {-0.55, 0.25}});
+  rubble::testing::expect_uniform_stress(model, expected, kExactFe);
 }
 
 TEST_P(XfemElements, MeshCoversThePolygonWithItsVerticesAsNodes)
@@ -171,35 +139,6 @@ TEST_P(XfemElements, PatchTestWithUnloadedInteriorCrack)
   EXPECT_LT(model.crack_opening_at({0.0, -0.11}).norm(), kExactFe * e);
 }
 
-struct Bar
-{
-  ConvexPolygon shape{std::vector<Vec2>{{0, 0}, {1, 0}, {1, 0.2}, {0, 0.2}}};
-  double t = 0.1, delta = 1e-4;
-
-  std::vector<PrescribedDisplacement> ends(const XfemModel& model) const
-  {
-    std::vector<PrescribedDisplacement> p;
-    for (const Vec2& x : model.nodes())
-    {
-      if (x.x() < 1e-12)
-        p.push_back({x, 0, 0.0});
-      if (x.x() > 1 - 1e-12)
-        p.push_back({x, 0, delta});
-    }
-    p.push_back({{0, 0}, 1, 0.0});
-    p.push_back({{1, 0}, 1, 0.0});
-    return p;
-  }
-  static double right_reaction(const XfemModel& model)
-  {
-    double f = 0.0;
-    for (const auto& [node, r] : model.reactions().nodal)
-      if (model.nodes()[node].x() > 1 - 1e-12)
-        f += r.x();
-    return f;
-  }
-};
-
 TEST_P(XfemElements, UncutBarMatchesClosedForm)
 {
   const Bar bar;
@@ -259,33 +198,13 @@ TEST_P(XfemElements, BalancedLoadsGiveZeroReactions)
   }
 }
 
-void expect_sane(const XfemAnalysisDetail& d)
-{
-  for (const ElementResult& e : d.elements)
-    EXPECT_TRUE(std::isfinite(e.stress.norm()));
-  if (d.result.outcome == CrackOutcome::broken)
-  {
-    EXPECT_TRUE(d.result.piece_a && d.result.piece_b);
-  }
-}
-
 TEST_P(XfemElements, TinySlenderSliverAndRandomParticlesAreStable)
 {
   XfemSolver solver{def()};
   const MaterialDef m = rock();
   const CrackHistory none;
-  struct Case
-  {
-    ConvexPolygon shape;
-    std::vector<PointLoad> loads;
-  };
-  std::vector<Case> cases;
-  cases.push_back({regular(6, 1e-4, 0.0), {{{1e-4, 0}, {-50, 0}}, {{-1e-4, 0}, {50, 0}}}});
-  const ConvexPolygon rod({{-0.05, -0.0005}, {0.05, -0.0005}, {0.05, 0.0005}, {-0.05, 0.0005}});
-  cases.push_back(
-      {rod, {{{0, 0.0005}, {0, -2e3}}, {{-0.05, -0.0005}, {0, 1e3}}, {{0.05, -0.0005}, {0, 1e3}}}});
-  const ConvexPolygon sliver = ConvexPolygon({{0, 0}, {0.05, 0}, {0.025, 0.001}}).centred();
-  cases.push_back({sliver, {{sliver.vertex(0), {1e4, 0}}, {sliver.vertex(1), {-1e4, 0}}}});
+  using Case = rubble::testing::LoadedShape;
+  std::vector<Case> cases = rubble::testing::tiny_slender_sliver();
   // Random generator particles (35-57 mm, 2-6 inward contacts of 10-200 kN on t = 50 mm).
   Random random(23);
   for (int i = 0; i < 8; ++i)

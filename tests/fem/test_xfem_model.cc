@@ -2,7 +2,7 @@
 // in tension (uncut: E A delta / L; cut through: no stiffness), the crack closing at its
 // tip, the Brazilian disk's centre stress, reactions of balanced loads, and the numerical
 // stability cases (crack through nodes, along edges, next to a node, to a vertex).
-#include "fem/fem_test_util.h"
+#include "fem/xfem_test_util.h"
 #include "rubble/error.h"
 #include "rubble/fem/xfem_solver.h"
 #include "rubble/geometry/split.h"
@@ -19,54 +19,20 @@ namespace
 /// with stiffness contrasts of ~1e2 remains, 1e-9 leaves three orders of margin above it.
 constexpr double kExactFe = 1e-9;
 
-MaterialDef rock()
-{
-  MaterialDef m;
-  m.youngs_modulus = 20.0e9;
-  m.poisson_ratio = 0.24;
-  m.ucs = 105.3e6;
-  m.hoek_brown_mi = 13.0;
-  return m;
-}
-
+using rubble::testing::Bar;
+using rubble::testing::linear_field_on_boundary;
+using rubble::testing::pentagon;
+using rubble::testing::plane_stress;
 using rubble::testing::regular;
 
-Eigen::Matrix3d plane_stress(const MaterialDef& m)
+MaterialDef rock()
 {
-  const double E = m.youngs_modulus, nu = m.poisson_ratio, c = E / (1 - nu * nu);
-  Eigen::Matrix3d D;
-  D << c, c * nu, 0, c * nu, c, 0, 0, 0, c * 0.5 * (1 - nu);
-  return D;
-}
-
-/// The linear field u = G x at every boundary node of `model`.
-std::vector<PrescribedDisplacement> linear_field_on_boundary(const XfemModel& model,
-                                                             const Eigen::Matrix2d& G)
-{
-  std::vector<PrescribedDisplacement> p;
-  for (const Vec2& x : model.nodes())
-    if (model.on_boundary(x))
-    {
-      const Vec2 u = G * x;
-      p.push_back({x, 0, u.x()});
-      p.push_back({x, 1, u.y()});
-    }
-  return p;
+  return rubble::testing::sandstone();
 }
 
 void expect_uniform_stress(const XfemModel& model, const Eigen::Vector3d& expected)
 {
-  const double scale = expected.norm();
-  for (const ElementResult& e : model.elements())
-    EXPECT_LT((e.stress - expected).norm(), kExactFe * scale);
-  for (const Vec2& probe : {Vec2(0.01, 0.02), Vec2(-0.2, 0.1), Vec2(0.3, -0.25)})
-    EXPECT_LT((model.stress_at(probe) - expected).norm(), kExactFe * scale);
-}
-
-// A distorted mesh: an irregular pentagon (its TFI cells are all different quadrilaterals).
-ConvexPolygon pentagon()
-{
-  return ConvexPolygon({{-0.5, -0.4}, {0.45, -0.5}, {0.6, 0.2}, {0.05, 0.55}, {-0.55, 0.25}});
+  rubble::testing::expect_uniform_stress(model, expected, kExactFe);
 }
 
 TEST(XfemModel, PatchTestUncracked)
@@ -100,36 +66,6 @@ TEST(XfemModel, PatchTestWithUnloadedInteriorCrack)
   // The crack does not open.
   EXPECT_LT(model.crack_opening_at({0.0, -0.11}).norm(), kExactFe * e);
 }
-
-// A bar 1 m x 0.2 m, thickness 0.1 m, pulled by a prescribed end displacement.
-struct Bar
-{
-  ConvexPolygon shape{std::vector<Vec2>{{0, 0}, {1, 0}, {1, 0.2}, {0, 0.2}}};
-  double t = 0.1, delta = 1e-4;
-
-  std::vector<PrescribedDisplacement> ends(const XfemModel& model) const
-  {
-    std::vector<PrescribedDisplacement> p;
-    for (const Vec2& x : model.nodes())
-    {
-      if (x.x() < 1e-12)
-        p.push_back({x, 0, 0.0});
-      if (x.x() > 1 - 1e-12)
-        p.push_back({x, 0, delta});
-    }
-    p.push_back({{0, 0}, 1, 0.0});
-    p.push_back({{1, 0}, 1, 0.0});
-    return p;
-  }
-  static double right_reaction(const XfemModel& model)
-  {
-    double f = 0.0;
-    for (const auto& [node, r] : model.reactions().nodal)
-      if (model.nodes()[node].x() > 1 - 1e-12)
-        f += r.x();
-    return f;
-  }
-};
 
 TEST(XfemModel, UncutBarMatchesClosedForm)
 {

@@ -1,7 +1,7 @@
 // XfemSolver (the CrackSolver "xfem"): the contract of crack_solver.h, the Brazilian disk
 // breaking along its loaded diameter, a stopped crack resuming, the cache, and the
 // stability cases (0 or 1 contacts, tiny and slender particles).
-#include "fem/fem_test_util.h"
+#include "fem/xfem_test_util.h"
 #include "rubble/backend_registry.h"
 #include "rubble/error.h"
 #include "rubble/fem/fem_line_solver.h"
@@ -18,16 +18,7 @@ namespace rubble::fem
 {
 namespace
 {
-MaterialDef sandstone()
-{
-  MaterialDef m;
-  m.name = "sandstone";
-  m.youngs_modulus = 20.0e9;
-  m.poisson_ratio = 0.24;
-  m.ucs = 105.3e6;
-  m.hoek_brown_mi = 13.0;
-  return m;
-}
+using rubble::testing::sandstone;
 
 using rubble::testing::regular;
 
@@ -205,36 +196,15 @@ TEST(XfemSolver, DistinctIdsFromSeveralThreads)
   }
 }
 
-void expect_sane(const XfemAnalysisDetail& d)
-{
-  for (const ElementResult& e : d.elements)
-    EXPECT_TRUE(std::isfinite(e.stress.norm()));
-  if (d.result.outcome == CrackOutcome::broken)
-    EXPECT_TRUE(d.result.piece_a && d.result.piece_b);
-  else
-    EXPECT_FALSE(d.result.piece_a || d.result.piece_b);
-}
+using rubble::testing::expect_sane;
 
 TEST(XfemSolver, TinyAndSlenderParticlesAreStable)
 {
   XfemSolver solver{CrackDef{}};
   const MaterialDef m = sandstone();
   const CrackHistory none;
-  struct Case
-  {
-    ConvexPolygon shape;
-    std::vector<PointLoad> loads;
-  };
-  std::vector<Case> cases;
-  // Tiny: a 0.1 mm hexagon, squeezed hard.
-  cases.push_back({regular(6, 1e-4, 0.0), {{{1e-4, 0}, {-50, 0}}, {{-1e-4, 0}, {50, 0}}}});
-  // Slender: 100 x 1 mm rod in three-point bending.
-  const ConvexPolygon rod({{-0.05, -0.0005}, {0.05, -0.0005}, {0.05, 0.0005}, {-0.05, 0.0005}});
-  cases.push_back(
-      {rod, {{{0, 0.0005}, {0, -2e3}}, {{-0.05, -0.0005}, {0, 1e3}}, {{0.05, -0.0005}, {0, 1e3}}}});
-  // Sliver triangle.
-  const ConvexPolygon sliver = ConvexPolygon({{0, 0}, {0.05, 0}, {0.025, 0.001}}).centred();
-  cases.push_back({sliver, {{sliver.vertex(0), {1e4, 0}}, {sliver.vertex(1), {-1e4, 0}}}});
+  using Case = rubble::testing::LoadedShape;
+  const std::vector<Case> cases = rubble::testing::tiny_slender_sliver();
   std::uint32_t id = 10;
   for (const Case& c : cases)
   {
