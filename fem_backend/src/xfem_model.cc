@@ -1045,14 +1045,26 @@ struct XfemModel::Impl
           f_body[m](local[i]) += fb[m](i);
     }
     {
-      std::vector<Eigen::Triplet<double>> triplets;
-      triplets.reserve(K_cond.n_nonzero_elements());
-      for (unsigned r = 0; r < ndofs; ++r)
-        for (auto it = K_cond.begin(r); it != K_cond.end(r); ++it)
-          if (it->value() != 0.0)
-            triplets.emplace_back(r, static_cast<int>(it->column()), it->value());
+      // The lower triangle, straight into Eigen's compressed columns: K is symmetric, so
+      // row r of deal.II's CSR (diagonal first, then ascending columns) restricted to
+      // columns >= r is column r of the lower triangle, already sorted. That is all
+      // SimplicialLDLT<Lower> reads.
       Eigen::SparseMatrix<double> A(ndofs, ndofs);
-      A.setFromTriplets(triplets.begin(), triplets.end());
+      A.resizeNonZeros(static_cast<Eigen::Index>(K_cond.n_nonzero_elements()));
+      int nnz = 0;
+      for (unsigned r = 0; r < ndofs; ++r)
+      {
+        A.outerIndexPtr()[r] = nnz;
+        for (auto it = K_cond.begin(r); it != K_cond.end(r); ++it)
+          if (it->column() >= r && it->value() != 0.0)
+          {
+            A.innerIndexPtr()[nnz] = static_cast<int>(it->column());
+            A.valuePtr()[nnz] = it->value();
+            ++nnz;
+          }
+      }
+      A.outerIndexPtr()[ndofs] = nnz;
+      A.resizeNonZeros(nnz);
       ldlt.compute(A);
       require(ldlt.info() == Eigen::Success,
               "the crack analysis of a particle has a singular stiffness matrix",
