@@ -10,13 +10,17 @@
 ///   propagation with Hoek–Brown, the split of a broken particle, and a per-particle cache.
 ///
 /// Discretisation (what `XfemModel` does):
-/// - mesh: structured quadrilaterals of the convex polygon (structured_mesh.h), FE_Q(1);
+/// - mesh (CrackDef::mesh): structured (structured_mesh.h) or unstructured through gmsh
+///   (unstructured_mesh.h); element (CrackDef::element): FE_Q(1) (q1, default), FE_Q(2) (q2)
+///   on quadrilaterals with MappingQ(1), FE_SimplexP(1) (p1, the paper's) or FE_SimplexP(2)
+///   (p2) on triangles with MappingFE(FE_SimplexP(1)); the elements, mapping and FE
+///   collection are built once per element type and shared by all models;
 /// - plane stress (default) or plane strain, linear elastic, thickness t: point forces are in
 ///   N over the whole thickness, stresses in Pa, **tension positive** (Hoek–Brown converts);
 /// - Heaviside enrichment, Eq. (1)–(12): u = sum N_I u_I + sum_J N_J (H(x) - H(x_J)) q_J
 ///   with H = +1 on the left of the crack (walking along the polyline), -1 on its right.
-///   deal.II: hp::FECollection {FESystem(FE_Q,2, FE_Nothing(dominating),2),
-///   FESystem(FE_Q,2, FE_Q,2)}: the second on every cell that holds an enriched node;
+///   deal.II: hp::FECollection {FESystem(FE,2, FE_Nothing(cell type, dominating),2),
+///   FESystem(FE,2, FE,2)}: the second on every cell that holds an enriched node;
 ///   enriched DoFs of nodes that are not enriched are constrained to zero (AffineConstraints).
 ///   No hanging-node constraints are needed between the two: the shifted enrichment of a node
 ///   vanishes on every face shared with a cell the crack does not touch.
@@ -25,8 +29,10 @@
 ///   and except nodes whose enrichment would live on less than
 ///   `XfemOptions::min_enrichment_area_fraction` of their support (counted as removed);
 /// - cut cells are integrated on sub-triangles on either side of the crack, cut in real space
-///   (the crack is straight inside a cell), with 4 x 4 collapsed Gauss points each, mapped to
-///   the reference cell (FEValues with a per-cell quadrature); other cells by 2 x 2 Gauss;
+///   (the crack is straight inside a cell), with collapsed Gauss points (4 x 4 on structured
+///   quadrilaterals), mapped to the reference cell (FEValues with a per-cell quadrature; more
+///   points on gmsh's quadrilaterals and for degree 2, degree + 1 on triangles); other cells by
+///   QGauss(degree + 1) or QGaussSimplex(degree + 1);
 /// - point loads: at the nearest boundary point, consistently (f_i = N_i(p) F);
 /// - supports (CrackDef::support):
 ///   * inertia_relief: the loads' resultant force and moment are balanced by a rigid-body
