@@ -5,3 +5,4 @@ rubble_test(test_structured_mesh SOURCES test_structured_mesh.cc LIBS rubble_fem
 rubble_test(test_xfem_model SOURCES test_xfem_model.cc LIBS rubble_fem)
 rubble_test(test_xfem_solver SOURCES test_xfem_solver.cc LIBS rubble_fem)
 rubble_test(test_spread_load SOURCES test_spread_load.cc LIBS rubble_fem)
+rubble_test(test_xfem_elements SOURCES test_xfem_elements.cc LIBS rubble_fem)

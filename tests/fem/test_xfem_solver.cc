@@ -1,7 +1,7 @@
 // XfemSolver (the CrackSolver "xfem"): the contract of crack_solver.h, the Brazilian disk
 // breaking along its loaded diameter, a stopped crack resuming, the cache, and the
 // stability cases (0 or 1 contacts, tiny and slender particles).
-#include "fem/fem_test_util.h"
+#include "fem/xfem_test_util.h"
 #include "rubble/backend_registry.h"
 #include "rubble/error.h"
 #include "rubble/fem/fem_line_solver.h"
@@ -195,36 +195,15 @@ TEST(XfemSolver, DistinctIdsFromSeveralThreads)
   }
 }
 
-void expect_sane(const XfemAnalysisDetail& d)
-{
-  for (const ElementResult& e : d.elements)
-    EXPECT_TRUE(std::isfinite(e.stress.norm()));
-  if (d.result.outcome == CrackOutcome::broken)
-    EXPECT_TRUE(d.result.piece_a && d.result.piece_b);
-  else
-    EXPECT_FALSE(d.result.piece_a || d.result.piece_b);
-}
+using rubble::testing::expect_sane;
 
 TEST(XfemSolver, TinyAndSlenderParticlesAreStable)
 {
   XfemSolver solver{CrackDef{}};
   const MaterialDef m = sandstone();
   const CrackHistory none;
-  struct Case
-  {
-    ConvexPolygon shape;
-    std::vector<PointLoad> loads;
-  };
-  std::vector<Case> cases;
-  // Tiny: a 0.1 mm hexagon, squeezed hard.
-  cases.push_back({regular(6, 1e-4, 0.0), {{{1e-4, 0}, {-50, 0}}, {{-1e-4, 0}, {50, 0}}}});
-  // Slender: 100 x 1 mm rod in three-point bending.
-  const ConvexPolygon rod({{-0.05, -0.0005}, {0.05, -0.0005}, {0.05, 0.0005}, {-0.05, 0.0005}});
-  cases.push_back(
-      {rod, {{{0, 0.0005}, {0, -2e3}}, {{-0.05, -0.0005}, {0, 1e3}}, {{0.05, -0.0005}, {0, 1e3}}}});
-  // Sliver triangle.
-  const ConvexPolygon sliver = ConvexPolygon({{0, 0}, {0.05, 0}, {0.025, 0.001}}).centred();
-  cases.push_back({sliver, {{sliver.vertex(0), {1e4, 0}}, {sliver.vertex(1), {-1e4, 0}}}});
+  using Case = rubble::testing::LoadedShape;
+  const std::vector<Case> cases = rubble::testing::tiny_slender_sliver();
   std::uint32_t id = 10;
   for (const Case& c : cases)
   {
@@ -324,7 +303,7 @@ TEST(FemLineSolver, BrazilianDiskSplitsAlongBestFitLineOfFailedElements)
   EXPECT_EQ(solver.analyse(one).outcome, CrackOutcome::no_crack);
 }
 
-TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
+TEST(XfemSolver, RegisteredAsXfemWithEveryElementAndMesh)
 {
   BackendRegistry registry;
   register_solvers(registry);
@@ -335,11 +314,13 @@ TEST(XfemSolver, RegisteredAsXfemAndRefusesMissingOptions)
   scene.crack.solver = "fem_line";
   EXPECT_EQ(registry.make_crack_solver(scene)->name(), "fem_line");
   scene.crack.solver = "xfem";
-  scene.crack.mesh = MeshKind::unstructured;
-  EXPECT_THROW(registry.make_crack_solver(scene), Error);
-  scene.crack.mesh = MeshKind::structured;
-  scene.crack.element = ElementType::p1;
-  EXPECT_THROW(registry.make_crack_solver(scene), Error);
+  for (MeshKind mesh : {MeshKind::structured, MeshKind::unstructured})
+    for (ElementType e : {ElementType::q1, ElementType::p1, ElementType::q2, ElementType::p2})
+    {
+      scene.crack.mesh = mesh;
+      scene.crack.element = e;
+      EXPECT_EQ(registry.make_crack_solver(scene)->name(), "xfem");
+    }
 }
 
 } // namespace

@@ -10,13 +10,17 @@
 ///   propagation with Hoek–Brown, the split of a broken particle, and a per-particle cache.
 ///
 /// Discretisation (what `XfemModel` does):
-/// - mesh: structured quadrilaterals of the convex polygon (structured_mesh.h), FE_Q(1);
+/// - mesh (CrackDef::mesh): structured (structured_mesh.h) or unstructured through gmsh
+///   (unstructured_mesh.h); element (CrackDef::element): FE_Q(1) (q1, default), FE_Q(2) (q2)
+///   on quadrilaterals with MappingQ(1), FE_SimplexP(1) (p1, the paper's) or FE_SimplexP(2)
+///   (p2) on triangles with MappingFE(FE_SimplexP(1)); the elements, mapping and FE
+///   collection are built once per element type and shared by all models;
 /// - plane stress (default) or plane strain, linear elastic, thickness t: point forces are in
 ///   N over the whole thickness, stresses in Pa, **tension positive** (Hoek–Brown converts);
 /// - Heaviside enrichment, Eq. (1)–(12): u = sum N_I u_I + sum_J N_J (H(x) - H(x_J)) q_J
 ///   with H = +1 on the left of the crack (walking along the polyline), -1 on its right.
-///   deal.II: hp::FECollection {FESystem(FE_Q,2, FE_Nothing(dominating),2),
-///   FESystem(FE_Q,2, FE_Q,2)}: the second on every cell that holds an enriched node;
+///   deal.II: hp::FECollection {FESystem(FE,2, FE_Nothing(cell type, dominating),2),
+///   FESystem(FE,2, FE,2)}: the second on every cell that holds an enriched node;
 ///   enriched DoFs of nodes that are not enriched are constrained to zero (AffineConstraints).
 ///   No hanging-node constraints are needed between the two: the shifted enrichment of a node
 ///   vanishes on every face shared with a cell the crack does not touch.
@@ -25,8 +29,10 @@
 ///   and except nodes whose enrichment would live on less than
 ///   `XfemOptions::min_enrichment_area_fraction` of their support (counted as removed);
 /// - cut cells are integrated on sub-triangles on either side of the crack, cut in real space
-///   (the crack is straight inside a cell), with 4 x 4 collapsed Gauss points each, mapped to
-///   the reference cell (FEValues with a per-cell quadrature); other cells by 2 x 2 Gauss;
+///   (the crack is straight inside a cell), with collapsed Gauss points (4 x 4 on structured
+///   quadrilaterals), mapped to the reference cell (FEValues with a per-cell quadrature; more
+///   points on gmsh's quadrilaterals and for degree 2, degree + 1 on triangles); other cells by
+///   QGauss(degree + 1) or QGaussSimplex(degree + 1);
 /// - loads: at the nearest boundary point, consistently (f_i = N_i(p) F); a spread load
 ///   (PointLoad::length > 0) as the consistent integral of the uniform traction F / length
 ///   along the boundary over that length, centred on the nearest boundary point (wrapping
@@ -114,17 +120,12 @@ struct Reactions
   std::vector<std::pair<unsigned, Vec2>> nodal;
 };
 
-/// Throws rubble::Error, with a hint, for crack options the xfem solver does not offer yet
-/// (element p1/q2, unstructured mesh). `where` names the caller in the message.
-void require_supported(const CrackDef& def, const std::string& where);
-
 /// One particle's XFEM model. Not thread-safe; one per thread or per particle.
 class XfemModel
 {
 public:
   /// Meshes `shape` (body frame, any position) and assembles the uncracked system.
-  /// Throws rubble::Error for options that are not available (element p1/q2, unstructured
-  /// mesh) or invalid material data.
+  /// Throws rubble::Error for invalid material data (or a failed unstructured mesh).
   XfemModel(const ConvexPolygon& shape, const MaterialDef& material, double thickness,
             const CrackDef& def, const XfemOptions& options = {});
   ~XfemModel();
@@ -135,9 +136,16 @@ public:
   const ConvexPolygon& shape() const;
   std::size_t n_cells() const;
   std::size_t n_dofs() const; ///< of the current (possibly enriched) system
+  /// The FE nodes (support points): the mesh vertices first (indices < n_vertices(), the
+  /// ones cells() refers to), then for degree 2 one node per edge and (q2) one per cell.
+  /// enriched_nodes() and the nodal reactions index this list.
   const std::vector<Vec2>& nodes() const;
-  const std::vector<std::array<unsigned, 4>>& cells() const; ///< lexicographic node order
-  double element_size() const;                               ///< m, sqrt(area / n_cells)
+  std::size_t n_vertices() const;
+  /// Vertex indices per cell: quadrilaterals in deal.II's lexicographic order; triangles
+  /// (p1, p2) counter-clockwise in the first three entries, the fourth kNoVertex.
+  const std::vector<std::array<unsigned, 4>>& cells() const;
+  unsigned vertices_per_cell() const; ///< 4 (q1, q2) or 3 (p1, p2)
+  double element_size() const;        ///< m, sqrt(area / n_cells)
 
   // --- crack ------------------------------------------------------------------------------
   /// Sets the crack (body frame polyline, >= 2 points, or empty for none) and rebuilds the
@@ -235,6 +243,9 @@ private:
   XfemOptions options_;
   std::unique_ptr<Cache> cache_;
 };
+
+/// The fourth vertex index of a triangle in XfemModel::cells().
+inline constexpr unsigned kNoVertex = 0xffffffffu;
 
 /// Relative tolerance (x element size) for a point on the boundary or on the crack.
 /// Reason: crack points are computed by ray-edge intersections, exact to ~1e-15 relative;
