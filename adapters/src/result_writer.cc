@@ -346,7 +346,21 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
         if (st.breakage_interval > 0)
         {
           o["breakage_interval_cycles"] = st.breakage_interval;
+          o["breakage_interval_s"] = st.breakage_interval_seconds;
           o["breakage_rounds"] = st.breakage_rounds;
+          // The kinetic-energy spike of the rounds that broke particles: the largest ratio of
+          // the kinetic energy after the round (max over kKineticWatchChecks samples) to the
+          // one before, against the same ratio for rounds that broke nothing (the sample's
+          // own fluctuation).
+          double spike = 0.0, calm = 0.0;
+          for (const RoundLog& g : st.rounds)
+            if (g.kinetic_energy_before > 0.0)
+            {
+              double& worst = g.round.broken > 0 ? spike : calm;
+              worst = std::max(worst, g.kinetic_energy_after_max / g.kinetic_energy_before);
+            }
+          o["kinetic_energy_ratio_max_rounds_with_breakage"] = spike;
+          o["kinetic_energy_ratio_max_rounds_without_breakage"] = calm;
           o["breakage_wall_time_s"] = st.breakage_seconds;
         }
       }
@@ -366,7 +380,27 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
       j["breakage_percent"] = n0 > 0 ? 100.0 * report.breakage.broken / n0 : 0.0;
       j["breakage_rounds"] = report.breakage.rounds;
       j["rejected_slivers"] = report.breakage.rejected_slivers;
+      j["cracks_started_tensile"] = report.breakage.started_tensile;
+      j["cracks_started_shear"] = report.breakage.started_shear;
+      j["crack_growth_steps"] = report.breakage.growth_steps;
       j["breakage_wall_time_s"] = report.breakage.wall_seconds;
+
+      std::ofstream b = open(out.path("breakage_rounds.csv"));
+      b << "stage,axial_strain_percent,analysed,skipped_boundary,skipped_unloaded,skipped_small,"
+           "newly_cracked,broken,rejected_slivers,started_tensile,started_shear,growth_steps,"
+           "solves,enrichments_removed,wall_s,kinetic_energy_before_j,"
+           "kinetic_energy_after_max_j\n";
+      for (const StageReport& st : report.stages)
+        for (const RoundLog& g : st.rounds)
+        {
+          const BreakageRound& r = g.round;
+          b << st.name << ',' << g.axial_strain * 100.0 + 0.0 << ',' << r.analysed << ','
+            << r.skipped_boundary << ',' << r.skipped_unloaded << ',' << r.skipped_small << ','
+            << r.newly_cracked << ',' << r.broken << ',' << r.rejected_slivers << ','
+            << r.started_tensile << ',' << r.started_shear << ',' << r.growth_steps << ','
+            << r.solves << ',' << r.enrichments_removed << ',' << r.wall_seconds << ','
+            << g.kinetic_energy_before << ',' << g.kinetic_energy_after_max << '\n';
+        }
     }
 
     std::ofstream c = open(out.path("curves.csv"));
@@ -446,6 +480,8 @@ void write_results(const SceneDef& scene, const RunReport& report, const RunInfo
     files.push_back("grading.csv");
   if (!report.stages.empty())
     files.push_back("curves.csv");
+  if (report.crack_solver_built && !report.stages.empty())
+    files.push_back("breakage_rounds.csv");
   if (!report.networks.empty())
   {
     files.push_back("force_network.csv");
