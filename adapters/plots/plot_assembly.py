@@ -15,6 +15,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
+from plot_common import run_folder_and_summary
 
 
 def read_polygons(path):
@@ -94,12 +95,10 @@ def plot_grading(folder, diam_mm, polys_area=None):
 
 
 def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
+    args = run_folder_and_summary(__doc__)
+    if args is None:
         return 2
-    folder = sys.argv[1]
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
+    folder, summary = args
     diam = plot_assembly(folder, summary)
     plot_grading(folder, diam)
     return 0

@@ -15,15 +15,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import run_folder_and_summary
 
 
 def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
+    args = run_folder_and_summary(__doc__)
+    if args is None:
         return 2
-    folder = sys.argv[1]
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
+    folder, summary = args
     shear = {}
     with open(os.path.join(folder, "curves.csv"), newline="") as f:
         for row in csv.DictReader(f):

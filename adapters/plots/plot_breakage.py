@@ -21,6 +21,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import run_folder_and_summary
 
 
 
@@ -166,12 +167,10 @@ def plot_breakage(folder, summary):
 
 
 def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
+    args = run_folder_and_summary(__doc__)
+    if args is None:
         return 2
-    folder = sys.argv[1]
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
+    folder, summary = args
     plot_psd(folder, summary)
     plot_sub_circles(folder, summary)
     plot_trajectories(folder, summary)

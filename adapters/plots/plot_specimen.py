@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
+from plot_common import run_folder_and_summary
 
 
 # Safety factors below this are drawn at it (the log colour scale needs a positive floor;
@@ -36,12 +37,10 @@ def cells_of(topology, nodes):
 
 
 def main():
-    if len(sys.argv) != 2:
-        print(__doc__, file=sys.stderr)
+    args = run_folder_and_summary(__doc__)
+    if args is None:
         return 2
-    folder = sys.argv[1]
-    with open(os.path.join(folder, "summary.json")) as f:
-        summary = json.load(f)
+    folder, summary = args
     with h5py.File(os.path.join(folder, "results.h5"), "r") as h5:
         if "mesh" not in h5:
             return 0

@@ -12,14 +12,30 @@
 
 using namespace rubble;
 
-TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
+namespace
+{
+/// The reduced BE scene (tests/data/reduced_breakage.toml), as a user runs it.
+SceneDef reduced_breakage_scene()
 {
   const std::string file =
       std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_breakage.toml";
-  const SceneDef scene = io::read_scene_file(file, {});
+  return io::read_scene_file(file, {});
+}
+
+/// The built-in backends.
+BackendRegistry builtin_backends()
+{
   BackendRegistry registry;
   dem::register_engines(registry);
   fem::register_solvers(registry);
+  return registry;
+}
+} // namespace
+
+TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
+{
+  const SceneDef scene = reduced_breakage_scene();
+  const BackendRegistry registry = builtin_backends();
   const RunReport r = Simulation(scene, registry).run();
 
   ASSERT_TRUE(r.crack_solver_built);
@@ -82,12 +98,8 @@ TEST(BreakageRun, OneAndTwoThreadsGiveIdenticalRuns)
   // The breakage rounds analyse particles in parallel; the coupler gathers results by
   // particle and applies events in id order, so the whole run must not depend on the number
   // of threads: same events, same curves, same final polygons, bit for bit.
-  const std::string file =
-      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_breakage.toml";
-  const SceneDef scene = io::read_scene_file(file, {});
-  BackendRegistry registry;
-  dem::register_engines(registry);
-  fem::register_solvers(registry);
+  const SceneDef scene = reduced_breakage_scene();
+  const BackendRegistry registry = builtin_backends();
   const RunReport one = Simulation(scene, registry, 1).run();
   const RunReport two = Simulation(scene, registry, 2).run();
 
