@@ -197,7 +197,6 @@ BreakageRound Coupler::round()
     r.growth_steps += res.n_growth_steps;
     r.arrest_steps += res.n_arrest_steps;
     r.failing_elsewhere += res.fails_elsewhere ? 1 : 0;
-    r.second_failure_splits += res.n_second_failure_splits;
     if (res.outcome == CrackOutcome::no_crack)
       continue;
     if (res.outcome == CrackOutcome::stopped)
@@ -219,6 +218,8 @@ BreakageRound Coupler::round()
     const RigidTransform world = to_world(st);
     events.push_back({j.id, res.piece_a->transformed(world), res.piece_b->transformed(world)});
     parents.push_back(j.id);
+    // A grain, not an analysis: only a split that passed the fragment rules above counts.
+    r.second_failure_splits += res.n_second_failure_splits > 0 ? 1 : 0;
   }
   std::vector<ParticleId> children;
   if (!events.empty())

@@ -132,6 +132,27 @@ TEST(Coupler, ASliverSplitIsNotMadeAndIsReported)
   EXPECT_FALSE(coupler.history(ids[1]).empty()); // it keeps its crack
 }
 
+TEST(Coupler, SecondFailureSplitsCountGrainsNotAnalyses)
+{
+  // A sliver from a second failure is refused in every round: it breaks no grain, so it
+  // counts none, however often it is analysed. A split that passes the rules counts once.
+  FakeDemEngine dem;
+  const std::vector<ParticleId> ids = row(dem, 4);
+  ScriptedCrackSolver solver;
+  solver.break_along(ids[1], {0.045, -1.0}, {0.045, 1.0}, true);
+  const SceneDef scene = breakage_scene(0.10);
+  Coupler coupler(dem, solver, scene, 1);
+  for (int round = 0; round < 3; ++round)
+    EXPECT_EQ(coupler.round().second_failure_splits, 0);
+  EXPECT_EQ(coupler.totals().rejected_slivers, 3);
+  EXPECT_EQ(coupler.totals().second_failure_splits, 0);
+  solver.break_along(ids[2], {0.0, -1.0}, {0.0, 1.0}, true);
+  const BreakageRound r = coupler.round();
+  EXPECT_EQ(r.broken, 1);
+  EXPECT_EQ(r.second_failure_splits, 1);
+  EXPECT_EQ(coupler.totals().second_failure_splits, 1);
+}
+
 TEST(Coupler, CracksLiveInTheBodyFrame)
 {
   // The same particle, turned by 90 degrees before the round: a cut along the body's y axis

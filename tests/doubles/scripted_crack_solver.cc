@@ -37,6 +37,7 @@ CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
     return result;
   }
   result.outcome = CrackOutcome::broken;
+  result.n_second_failure_splits = script.by_second_failure ? 1 : 0;
   result.piece_a = std::move(s.left);
   result.piece_b = std::move(s.right);
   return result;
@@ -49,10 +50,11 @@ void ScriptedCrackSolver::forget(ParticleId id)
   ++forgotten_;
 }
 
-void ScriptedCrackSolver::break_along(ParticleId id, const Vec2& a, const Vec2& b)
+void ScriptedCrackSolver::break_along(ParticleId id, const Vec2& a, const Vec2& b,
+                                      bool by_second_failure)
 {
   std::lock_guard<std::mutex> lock(mutex_);
-  scripts_[id] = {true, a, b};
+  scripts_[id] = {true, a, b, by_second_failure};
 }
 
 void ScriptedCrackSolver::crack_to(ParticleId id, const Vec2& a, const Vec2& b)

@@ -20,8 +20,9 @@ public:
   CrackResult analyse(const CrackAnalysisInput& input) override;
   void forget(ParticleId id) override;
 
-  /// `id` breaks along the line through a and b (body frame) at its next analysis.
-  void break_along(ParticleId id, const Vec2& a, const Vec2& b);
+  /// `id` breaks along the line through a and b (body frame) at its next analysis; with
+  /// `by_second_failure` the result says it broke along a second failure's crack.
+  void break_along(ParticleId id, const Vec2& a, const Vec2& b, bool by_second_failure = false);
   /// `id` gets a crack from a to b that stops inside the particle.
   void crack_to(ParticleId id, const Vec2& a, const Vec2& b);
 
@@ -33,6 +34,7 @@ private:
   {
     bool breaks = false;
     Vec2 a, b;
+    bool by_second_failure = false;
   };
   std::mutex mutex_;
   std::map<ParticleId, Script> scripts_;
