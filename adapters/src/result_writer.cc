@@ -96,16 +96,6 @@ void write_particles_vtk(const ParticleSet& set, const std::string& path)
   for (int m : set.material)
     f << m << '\n';
 }
-/// The largest sigma_1 / sigma_2 of a stage's samples (the paper's Fig. 20).
-double max_stress_ratio(const std::vector<StageSample>& samples, int stage)
-{
-  double r = 0.0;
-  for (const StageSample& x : samples)
-    if (x.stage == stage && x.sigma_2 > 0.0)
-      r = std::max(r, x.sigma_1 / x.sigma_2);
-  return r;
-}
-
 /// psd.csv (the size distribution at start and end, one row per particle, Fig. 18),
 /// sieves.csv and the sieve table and Marsal's Bg in summary.json.
 void write_size_distribution(const OutputDef& o, const RunReport& report, nlohmann::ordered_json& j,
@@ -353,7 +343,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
         o["peak_deviatoric_stress_mpa"] = sh.peak_deviatoric * 1e-6;
         o["axial_strain_at_peak_percent"] = sh.axial_strain_at_peak * 100.0;
         o["max_friction_angle_deg"] = sh.max_friction_angle * kDeg;
-        o["max_stress_ratio"] = max_stress_ratio(report.samples, static_cast<int>(k));
+        o["max_stress_ratio"] = sh.max_stress_ratio;
         o["residual_deviatoric_stress_mpa"] = sh.residual_deviatoric * 1e-6;
         o["residual_friction_angle_deg"] = sh.residual_friction_angle * kDeg;
         o["max_contraction_percent"] = sh.max_volumetric_strain * 100.0;

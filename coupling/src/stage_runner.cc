@@ -257,6 +257,42 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
   return r;
 }
 
+namespace
+{
+/// Reason: the boundary stresses of a dense, stiff assembly oscillate from sample to sample
+/// (elastic waves and slip events of a few cycles; at kappa = 1000 one sample of 1194 grains
+/// can read a mobilized angle 15 degrees above its neighbours'), so the peak of the raw
+/// samples measures that noise, not the sample's strength. The peak measures are taken on
+/// the curves averaged over this much axial strain, centred on each sample; between 0.25 %
+/// and 1 % the peak angle of the paper's BD tests moves by at most 1.2 degrees
+/// (docs/studies/dem_stiffness/smoothing.md), and a peak is wider than that.
+constexpr double kPeakWindow = 0.005;
+
+/// The mean of y over the samples within kPeakWindow / 2 of each sample's axial strain (the
+/// strain is non-decreasing in a shear stage); prefix sums, O(n).
+void window_means(const std::vector<const StageSample*>& s, double StageSample::*y,
+                  std::vector<double>& out)
+{
+  const std::size_t n = s.size();
+  std::vector<double> prefix(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    prefix[i + 1] = prefix[i] + s[i]->*y;
+  out.assign(n, 0.0);
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double e = s[i]->axial_strain;
+    while (a < i && s[a]->axial_strain < e - 0.5 * kPeakWindow)
+      ++a;
+    if (b < i + 1)
+      b = i + 1;
+    while (b < n && s[b]->axial_strain <= e + 0.5 * kPeakWindow)
+      ++b;
+    out[i] = (prefix[b] - prefix[a]) / static_cast<double>(b - a);
+  }
+}
+} // namespace
+
 ShearSummary summarize_shear(const std::vector<StageSample>& samples, int stage)
 {
   std::vector<const StageSample*> s;
@@ -266,15 +302,24 @@ ShearSummary summarize_shear(const std::vector<StageSample>& samples, int stage)
   require(!s.empty(), "no samples for the shear stage", "", "stage");
   ShearSummary out;
   out.void_ratio_start = s.front()->void_ratio;
-  for (const StageSample* x : s)
+  std::vector<double> s1, s2, ev;
+  window_means(s, &StageSample::sigma_1, s1);
+  window_means(s, &StageSample::sigma_2, s2);
+  window_means(s, &StageSample::volumetric_strain, ev);
+  for (std::size_t i = 0; i < s.size(); ++i)
   {
-    if (x->deviatoric > out.peak_deviatoric)
+    const double q = s1[i] - s2[i];
+    if (q > out.peak_deviatoric)
     {
-      out.peak_deviatoric = x->deviatoric;
-      out.axial_strain_at_peak = x->axial_strain;
+      out.peak_deviatoric = q;
+      out.axial_strain_at_peak = s[i]->axial_strain;
     }
-    out.max_friction_angle = std::max(out.max_friction_angle, x->friction_angle);
-    out.max_volumetric_strain = std::max(out.max_volumetric_strain, x->volumetric_strain);
+    if (s1[i] + s2[i] > 0.0)
+      out.max_friction_angle =
+          std::max(out.max_friction_angle, std::asin(std::clamp(q / (s1[i] + s2[i]), -1.0, 1.0)));
+    if (s2[i] > 0.0)
+      out.max_stress_ratio = std::max(out.max_stress_ratio, s1[i] / s2[i]);
+    out.max_volumetric_strain = std::max(out.max_volumetric_strain, ev[i]);
   }
   out.final_volumetric_strain = s.back()->volumetric_strain;
   const double from = 0.9 * s.back()->axial_strain;

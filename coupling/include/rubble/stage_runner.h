@@ -156,16 +156,19 @@ private:
   double time_ = 0.0; ///< s, simulated time of all stages run so far
 };
 
-/// The shear results of a biaxial stage's samples.
+/// The shear results of a biaxial stage's samples. The peak measures (peak, strain at peak,
+/// largest angle, largest contraction) are taken on the curves averaged over 0.5 % of axial
+/// strain around each sample, not on single samples, whose boundary stresses fluctuate.
 struct ShearSummary
 {
   double void_ratio_start = 0.0;        ///< 1, at the start of shear
-  double peak_deviatoric = 0.0;         ///< Pa
+  double peak_deviatoric = 0.0;         ///< Pa, of the averaged sigma_1 - sigma_2
   double axial_strain_at_peak = 0.0;    ///< 1
-  double max_friction_angle = 0.0;      ///< rad
+  double max_friction_angle = 0.0;      ///< rad, asin(q / (sigma_1 + sigma_2)) of the averages
+  double max_stress_ratio = 0.0;        ///< 1, largest sigma_1 / sigma_2 of the averages
   double residual_deviatoric = 0.0;     ///< Pa, mean over the last 10 % of the axial strain
   double residual_friction_angle = 0.0; ///< rad, likewise
-  double max_volumetric_strain = 0.0;   ///< 1, largest contraction
+  double max_volumetric_strain = 0.0;   ///< 1, largest contraction of the averaged curve
   double final_volumetric_strain = 0.0; ///< 1 (negative: dilation)
 };
 
