@@ -6,7 +6,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <mutex>
 #include <thread>
 
 namespace rubble
@@ -135,13 +134,13 @@ BreakageRound Coupler::round()
     shapes.push_back(it->second);
   }
   std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::vector<Error> errors;
-  std::mutex error_mutex;
+  // A particle whose analysis fails (a numerical failure of the solver on one grain) is left
+  // as it was for this round; the others go on. Each slot is written by its own job only.
+  std::vector<std::string> failures(jobs_.size());
   auto work = [&]()
   {
     CrackAnalysisInput in;
-    for (std::size_t k = next++; k < jobs_.size() && !failed; k = next++)
+    for (std::size_t k = next++; k < jobs_.size(); k = next++)
     {
       const Job& j = jobs_[k];
       const ParticleState& st = states_[j.state];
@@ -162,9 +161,8 @@ BreakageRound Coupler::round()
       }
       catch (const Error& e)
       {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        errors.push_back(e);
-        failed = true;
+        results_[k] = CrackResult{};
+        failures[k] = e.what();
       }
     }
   };
@@ -179,8 +177,6 @@ BreakageRound Coupler::round()
     for (std::thread& t : pool)
       t.join();
   }
-  if (!errors.empty())
-    throw errors.front();
 
   // Events in id order.
   const double min_fraction = scene_.effects.breakage->min_fragment_fraction;
@@ -190,6 +186,13 @@ BreakageRound Coupler::round()
   {
     CrackResult& res = results_[k];
     const Job& j = jobs_[k];
+    if (!failures[k].empty())
+    {
+      ++r.failed_analyses;
+      if (totals_.first_failure.empty())
+        totals_.first_failure = failures[k];
+      continue; // its history and shape stay as they were
+    }
     r.solves += res.n_solves;
     r.enrichments_removed += res.n_enrichments_removed;
     r.started_tensile += res.start == CrackStart::tensile ? 1 : 0;
@@ -242,6 +245,7 @@ BreakageRound Coupler::round()
   totals_.arrest_steps += r.arrest_steps;
   totals_.failing_elsewhere += r.failing_elsewhere;
   totals_.second_failure_splits += r.second_failure_splits;
+  totals_.failed_analyses += r.failed_analyses;
   totals_.wall_seconds += r.wall_seconds;
   return r;
 }

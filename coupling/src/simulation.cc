@@ -408,6 +408,12 @@ RunReport Simulation::run(const ProgressFn& progress)
     {
       report.breakage = coupler->totals();
       report.n_cracked = coupler->n_cracked();
+      if (report.breakage.failed_analyses > 0)
+        report.warnings.push_back(
+            std::to_string(report.breakage.failed_analyses) +
+            " crack analyses could not be completed and their particles were left as they "
+            "were for that round (summary.json crack_analyses_failed); the first: " +
+            report.breakage.first_failure);
     }
     report.dem_substitutions = dem->substitutions(); // after the boundary is built
     report.dem_cycles = dem->diagnostics().cycles;

@@ -153,6 +153,31 @@ TEST(Coupler, SecondFailureSplitsCountGrainsNotAnalyses)
   EXPECT_EQ(coupler.totals().second_failure_splits, 1);
 }
 
+TEST(Coupler, AFailedAnalysisLeavesItsParticleAndTheRoundGoesOn)
+{
+  // Four squares in a row: the two inner ones have two loads. One of them breaks, the other's
+  // analysis throws. The round completes, the failing particle is unchanged and counted, on
+  // one thread and on two alike.
+  for (const int threads : {1, 2})
+  {
+    FakeDemEngine dem;
+    const std::vector<ParticleId> ids = row(dem, 4);
+    ScriptedCrackSolver failing;
+    failing.fail_on(ids[1]);
+    failing.break_along(ids[2], {0.0, -1.0}, {0.0, 1.0});
+    const SceneDef scene = breakage_scene();
+    Coupler coupler(dem, failing, scene, threads);
+    const BreakageRound r = coupler.round();
+    EXPECT_EQ(r.analysed, 2);
+    EXPECT_EQ(r.failed_analyses, 1);
+    EXPECT_EQ(r.broken, 1);
+    EXPECT_FALSE(dem.alive(ids[2]));
+    EXPECT_TRUE(dem.alive(ids[1]));
+    EXPECT_EQ(coupler.totals().failed_analyses, 1);
+    EXPECT_NE(coupler.totals().first_failure.find("scripted numerical failure"), std::string::npos);
+  }
+}
+
 TEST(Coupler, CracksLiveInTheBodyFrame)
 {
   // The same particle, turned by 90 degrees before the round: a cut along the body's y axis

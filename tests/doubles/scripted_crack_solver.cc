@@ -23,6 +23,8 @@ CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
       return result;
     script = it->second;
   }
+  if (script.fails)
+    throw Error("a scripted numerical failure", "", "ScriptedCrackSolver");
   result.n_solves = 1;
   result.history.path = {script.a, script.b};
   if (!script.breaks)
@@ -55,6 +57,12 @@ void ScriptedCrackSolver::break_along(ParticleId id, const Vec2& a, const Vec2& 
 {
   std::lock_guard<std::mutex> lock(mutex_);
   scripts_[id] = {true, a, b, by_second_failure};
+}
+
+void ScriptedCrackSolver::fail_on(ParticleId id)
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  scripts_[id].fails = true;
 }
 
 void ScriptedCrackSolver::crack_to(ParticleId id, const Vec2& a, const Vec2& b)

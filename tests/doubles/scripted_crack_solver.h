@@ -23,6 +23,8 @@ public:
   /// `id` breaks along the line through a and b (body frame) at its next analysis; with
   /// `by_second_failure` the result says it broke along a second failure's crack.
   void break_along(ParticleId id, const Vec2& a, const Vec2& b, bool by_second_failure = false);
+  /// The analysis of `id` throws rubble::Error, as a solver's numerical failure would.
+  void fail_on(ParticleId id);
   /// `id` gets a crack from a to b that stops inside the particle.
   void crack_to(ParticleId id, const Vec2& a, const Vec2& b);
 
@@ -35,6 +37,7 @@ private:
     bool breaks = false;
     Vec2 a, b;
     bool by_second_failure = false;
+    bool fails = false;
   };
   std::mutex mutex_;
   std::map<ParticleId, Script> scripts_;
