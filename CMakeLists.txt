@@ -28,13 +28,21 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(rubble_warnings INTERFACE)
 target_compile_options(rubble_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 
-# Where the plot scripts live (the CLI runs them with Debian's python3).
-set(RUBBLE_PLOTS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/adapters/plots")
+# Install layout (cmake/RubbleInstall.cmake). The plot scripts are found relative to the
+# binary that runs them, in <prefix>/${CMAKE_INSTALL_DATADIR}/rubble/plots; the build tree
+# links build/share/rubble/plots to adapters/plots (adapters/src/install_paths.cc).
+include(GNUInstallDirs)
+set(RUBBLE_PLOTS_RELDIR "${CMAKE_INSTALL_DATADIR}/rubble/plots")
+option(RUBBLE_BUILD_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
 
 add_subdirectory(coupling)
 add_subdirectory(dem_backend)
 add_subdirectory(fem_backend)
 add_subdirectory(adapters)
+if(RUBBLE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/RubbleInstall.cmake)
 
 if(RUBBLE_BUILD_TESTS)
   enable_testing()

@@ -9,14 +9,17 @@ add_library(rubble_adapters
   src/progress.cc
   src/scene_help.cc
   src/run_summary.cc
+  src/install_paths.cc
 )
-target_include_directories(rubble_adapters PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rubble_adapters PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rubble_adapters
   PUBLIC rubble_core rubble_coupling
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json HDF5::HDF5 rubble_warnings)
 target_compile_definitions(rubble_adapters PRIVATE
   RUBBLE_VERSION="${PROJECT_VERSION}"
-  RUBBLE_PLOTS_DIR="${RUBBLE_PLOTS_DIR}")
+  RUBBLE_PLOTS_RELDIR="${RUBBLE_PLOTS_RELDIR}")
+target_link_libraries(rubble_adapters PRIVATE ${CMAKE_DL_LIBS})
 add_library(rubble::adapters ALIAS rubble_adapters)
 
 # The executable: build/rubble

@@ -14,7 +14,8 @@ add_library(rubble_core
   src/pile_measures.cc
   src/breakage_measures.cc
 )
-target_include_directories(rubble_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rubble_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rubble_core PUBLIC Eigen3::Eigen PRIVATE rubble_warnings)
 add_library(rubble::core ALIAS rubble_core)
 
@@ -27,6 +28,7 @@ add_library(rubble_coupling
   src/specimen.cc
 )
 find_package(Threads REQUIRED)
-target_include_directories(rubble_coupling PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rubble_coupling PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rubble_coupling PUBLIC rubble_core PRIVATE rubble_warnings Threads::Threads)
 add_library(rubble::coupling ALIAS rubble_coupling)

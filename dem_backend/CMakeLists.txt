@@ -6,7 +6,8 @@ add_library(rubble_dem
   src/polygon/polygon_engine.cc
   src/box2d/box2d_engine.cc
 )
-target_include_directories(rubble_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rubble_dem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(rubble_dem PUBLIC rubble_core PRIVATE box2d::box2d rubble_warnings)
 target_compile_definitions(rubble_dem PRIVATE RUBBLE_BOX2D_VERSION="${box2d_VERSION}")
 add_library(rubble::dem ALIAS rubble_dem)

@@ -12,7 +12,8 @@ add_library(rubble_fem
   src/fem_line_solver.cc
   src/crack_fields.cc
 )
-target_include_directories(rubble_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rubble_fem PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # deal_ii_setup_target uses the plain target_link_libraries signature, so we do too.
 target_link_libraries(rubble_fem rubble_core)
 # -Wno-missing-braces: deal.II's flags turn on a warning against std::array brace elision,

@@ -3,6 +3,7 @@
 #include "rubble/breakage_measures.h"
 #include "rubble/error.h"
 #include "rubble/io/hdf5_writer.h"
+#include "rubble/io/install_paths.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -244,7 +245,11 @@ std::string run_plot_script(const std::string& script, const std::string& dir)
 {
   const char* env = std::getenv("RUBBLE_PYTHON");
   const std::string python = env && *env ? env : "/usr/bin/python3";
-  const std::string path = std::string(RUBBLE_PLOTS_DIR) + "/" + script;
+  const std::string dir_of_scripts = plots_dir();
+  if (dir_of_scripts.empty())
+    return "the plot scripts (" RUBBLE_PLOTS_RELDIR "/plot_common.py) are not beside this "
+           "program; set RUBBLE_PLOTS_DIR to their folder";
+  const std::string path = dir_of_scripts + "/" + script;
   const std::string command =
       shell_quote(python) + " " + shell_quote(path) + " " + shell_quote(dir) + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");

@@ -36,27 +36,61 @@ void BackendRegistry::add_crack_solver(const std::string& name, CrackFactory fac
   crack_[name] = std::move(factory);
 }
 
-std::unique_ptr<DemEngine> BackendRegistry::make_dem_engine(const SceneDef& scene) const
+void BackendRegistry::add_dem_engine(const std::string& name, SceneDemFactory factory)
 {
-  const auto it = dem_.find(scene.dem.engine);
+  dem_[name] = [f = std::move(factory)](const DemDef& dem, const EffectsDef& effects,
+                                        const std::vector<MaterialDef>& materials)
+  {
+    SceneDef scene;
+    scene.dem = dem;
+    scene.effects = effects;
+    scene.materials = materials;
+    return f(scene);
+  };
+}
+
+void BackendRegistry::add_crack_solver(const std::string& name, SceneCrackFactory factory)
+{
+  crack_[name] = [f = std::move(factory)](const CrackDef& crack)
+  {
+    SceneDef scene;
+    scene.crack = crack;
+    return f(scene);
+  };
+}
+
+std::unique_ptr<DemEngine>
+BackendRegistry::make_dem_engine(const DemDef& dem, const EffectsDef& effects,
+                                 const std::vector<MaterialDef>& materials) const
+{
+  const auto it = dem_.find(dem.engine);
   if (it == dem_.end())
-    throw Error("the DEM engine '" + scene.dem.engine + "' is not available (" +
-                    list(dem_engines()) + ")",
+    throw Error("the DEM engine '" + dem.engine + "' is not available (" + list(dem_engines()) +
+                    ")",
                 "choose another engine with dem.engine, or remove the loading stages to only "
                 "generate the assembly",
                 "dem.engine");
-  return it->second(scene);
+  return it->second(dem, effects, materials);
+}
+
+std::unique_ptr<CrackSolver> BackendRegistry::make_crack_solver(const CrackDef& crack) const
+{
+  const auto it = crack_.find(crack.solver);
+  if (it == crack_.end())
+    throw Error(
+        "the crack solver '" + crack.solver + "' is not available (" + list(crack_solvers()) + ")",
+        "choose another solver with crack.solver, or leave [effects.breakage] out", "crack.solver");
+  return it->second(crack);
+}
+
+std::unique_ptr<DemEngine> BackendRegistry::make_dem_engine(const SceneDef& scene) const
+{
+  return make_dem_engine(scene.dem, scene.effects, scene.materials);
 }
 
 std::unique_ptr<CrackSolver> BackendRegistry::make_crack_solver(const SceneDef& scene) const
 {
-  const auto it = crack_.find(scene.crack.solver);
-  if (it == crack_.end())
-    throw Error("the crack solver '" + scene.crack.solver + "' is not available (" +
-                    list(crack_solvers()) + ")",
-                "choose another solver with crack.solver, or leave [effects.breakage] out",
-                "crack.solver");
-  return it->second(scene);
+  return make_crack_solver(scene.crack);
 }
 
 std::vector<std::string> BackendRegistry::dem_engines() const

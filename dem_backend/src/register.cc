@@ -11,12 +11,15 @@ namespace rubble::dem
 void register_engines(BackendRegistry& registry)
 {
   registry.add_dem_engine(
-      "polygon", [](const SceneDef& scene)
-      { return std::make_unique<PolygonEngine>(PolygonEngineDef::from_scene(scene)); });
-  registry.add_dem_engine("box2d",
-                          [](const SceneDef& scene) {
-                            return std::make_unique<Box2dEngine>(Box2dEngineDef::from_scene(scene));
-                          });
+      "polygon",
+      [](const DemDef& dem, const EffectsDef& effects, const std::vector<MaterialDef>& materials) {
+        return std::make_unique<PolygonEngine>(PolygonEngineDef{dem, effects, materials});
+      });
+  registry.add_dem_engine(
+      "box2d",
+      [](const DemDef& dem, const EffectsDef& effects, const std::vector<MaterialDef>& materials) {
+        return std::make_unique<Box2dEngine>(Box2dEngineDef{dem, effects, materials});
+      });
 }
 
 std::string box2d_version()

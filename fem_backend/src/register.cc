@@ -10,10 +10,10 @@ namespace rubble::fem
 
 void register_solvers(BackendRegistry& registry)
 {
-  registry.add_crack_solver("xfem", [](const SceneDef& scene)
-                            { return std::make_unique<XfemSolver>(scene.crack); });
-  registry.add_crack_solver("fem_line", [](const SceneDef& scene)
-                            { return std::make_unique<FemLineSolver>(scene.crack); });
+  registry.add_crack_solver("xfem", [](const CrackDef& crack)
+                            { return std::make_unique<XfemSolver>(crack); });
+  registry.add_crack_solver("fem_line", [](const CrackDef& crack)
+                            { return std::make_unique<FemLineSolver>(crack); });
 }
 
 std::string deal_ii_version()
