@@ -12,6 +12,7 @@
 #include "rubble/dem/register.h"
 #include "rubble/error.h"
 #include "rubble/fem/register.h"
+#include "rubble/io/install_paths.h"
 #include "rubble/io/progress.h"
 #include "rubble/io/result_writer.h"
 #include "rubble/io/run_summary.h"
@@ -244,6 +245,8 @@ int main(int argc, char** argv)
     {
       std::printf("rubble %s (deal.II %s, Box2D %s)\n", RUBBLE_VERSION,
                   rubble::fem::deal_ii_version().c_str(), rubble::dem::box2d_version().c_str());
+      const std::string plots = rubble::io::plots_dir();
+      std::printf("plot scripts: %s\n", plots.empty() ? "not found" : plots.c_str());
       return 0;
     }
     throw rubble::Error("unknown command '" + o.command + "'",

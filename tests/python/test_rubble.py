@@ -1,0 +1,175 @@
+"""The Python module (issue 15): scenes, errors, runs against the CLI, the crack solver."""
+
+import json
+import math
+import os
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import rubble
+
+SOURCE = os.environ["RUBBLE_SOURCE_DIR"]
+RUBBLE_EXE = os.environ["RUBBLE_EXE"]
+QUICKSTART = os.path.join(SOURCE, "examples", "quickstart.toml")
+# A small quickstart (as tests/cli does): 40 particles, 1 % of shear, no plots.
+SMALL = {
+    "particles.count": 40,
+    "stage[3].max_axial_strain_percent": 1,
+    "output.plots": False,
+}
+SMALL_SET = ["particles.count=40", "stage[3].max_axial_strain_percent=1", "output.plots=false"]
+
+
+def test_scene_loads_with_overrides():
+    scene = rubble.Scene.load(QUICKSTART)
+    assert scene.path == QUICKSTART
+    assert scene.title.startswith("Quick start")
+    assert len(scene.stages) == 4  # the four [[stage]] tables of the file
+    assert scene.has_breakage and scene.crack_solver == "xfem"
+    seven = rubble.Scene.load(QUICKSTART, {"seed": 7, "dem.engine": "box2d"})
+    assert seven.seed == 7 and seven.dem_engine == "box2d"
+    assert seven.overrides == ["seed=7", "dem.engine=box2d"]
+    seven.check()
+
+
+def test_bad_key_raises_with_file_line_column(tmp_path):
+    text = open(QUICKSTART).read()
+    marker = "[dem]\n"
+    text = text.replace(marker, marker + "  not_a_key = 1\n", 1)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    before = text[: text.index("not_a_key")]
+    line = before.count("\n") + 1
+    column = len(before) - before.rfind("\n")
+    with pytest.raises(rubble.Error) as e:
+        rubble.Scene.load(str(path))
+    assert f"{path}:{line}:{column}" in str(e.value)
+    assert "not_a_key" in str(e.value)
+    assert e.value.where.startswith(f"{path}:{line}:{column}")
+    with pytest.raises(rubble.Error) as e:
+        rubble.Scene.load(QUICKSTART, ["dem.no_such_key=3"])
+    assert "--set dem.no_such_key=3" in str(e.value)
+
+
+def strip_wall_times(j):
+    """summary.json without the wall-clock times, which differ between any two runs."""
+    if isinstance(j, dict):
+        return {
+            k: strip_wall_times(v)
+            for k, v in j.items()
+            if "wall" not in k and "seconds" not in k
+        }
+    if isinstance(j, list):
+        return [strip_wall_times(v) for v in j]
+    return j
+
+
+def test_small_run_summary_equals_the_cli(tmp_path):
+    cli_out = tmp_path / "cli"
+    cmd = [RUBBLE_EXE, "run", QUICKSTART, "--out", str(cli_out)]
+    for s in SMALL_SET:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True, capture_output=True)
+    cli = json.load(open(cli_out / "summary.json"))
+
+    scene = rubble.Scene.load(QUICKSTART, SMALL_SET)
+    py_out = tmp_path / "py"
+    result = rubble.run(scene, out=str(py_out))
+    assert result["out"] == str(py_out)
+    assert json.load(open(py_out / "summary.json")) == result["summary"]
+    assert strip_wall_times(result["summary"]) == strip_wall_times(cli)
+    # The curves are the samples of curves.csv: one row per sample, stages in order.
+    curves = result["curves"]
+    n = len(curves["axial_strain"])
+    assert n > 0 and all(len(v) == n for v in curves.values())
+    assert np.all(np.diff(curves["stage"]) >= 0)
+    assert np.all(np.diff(curves["cycle"]) > 0)
+    assert set(np.unique(curves["stage"])) == set(range(len(scene.stages)))
+
+
+def test_run_releases_the_gil_and_reports_progress():
+    scene = rubble.Scene.load(QUICKSTART, SMALL)
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            stop.wait(0.01)
+
+    seen = []
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        result = rubble.run(scene, progress=seen.append)
+    finally:
+        stop.set()
+        t.join()
+    assert result["out"] is None  # a temporary folder, removed
+    assert result["summary"]["title"] == scene.title
+    # A Python thread ran while the run held no GIL (ticks every 10 ms of a run of seconds).
+    assert len(ticks) > 10
+    assert all(0.0 <= p["fraction"] <= 1.0 for p in seen)
+
+
+def disk(diameter, sides, centre=(0.0, 0.0)):
+    a = 2 * math.pi * (np.arange(sides) + 0.5) / sides
+    return np.column_stack(
+        [centre[0] + 0.5 * diameter * np.cos(a), centre[1] + 0.5 * diameter * np.sin(a)]
+    )
+
+
+def polygon_area(p):
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def test_crack_solver_breaks_a_disk_under_a_diametral_load():
+    diameter, thickness = 0.05, 1.0  # m
+    rock = rubble.Material(ucs=150e6, hoek_brown_mi=25)
+    # Brazilian: sigma_t = 2 P / (pi D t); the Hoek-Brown tensile strength is ucs / m_i.
+    sigma_t = rock.ucs / rock.hoek_brown_mi
+    p_fail = sigma_t * math.pi * diameter * thickness / 2
+    centre = (0.3, -0.1)  # any frame: the solver works in the particle's own
+    shape = disk(diameter, 20, centre)
+    top, bottom = shape[:, 1].max(), shape[:, 1].min()
+    contact = diameter / 10  # m, the loaded arc's length
+    solver = rubble.CrackSolver()
+    assert solver.name == "xfem"
+
+    def load(p):
+        return [((centre[0], top), (0.0, -p), contact), ((centre[0], bottom), (0.0, p), contact)]
+
+    assert solver.analyse(shape, load(0.1 * p_fail), rock, thickness)["outcome"] == "no_crack"
+    r = solver.analyse(shape, load(3 * p_fail), rock, thickness)
+    assert r["outcome"] == "broken"
+    assert len(r["pieces"]) == 2
+    # Tolerance: the split's round-off, relative to the area.
+    area = polygon_area(shape)
+    assert abs(sum(polygon_area(p) for p in r["pieces"]) - area) < 1e-9 * area
+    # The crack runs along the loaded diameter (within a quarter of the radius).
+    path = r["path"]
+    assert path.shape[1] == 2 and len(path) >= 2
+    assert np.all(np.abs(path[:, 0] - centre[0]) < diameter / 8)
+
+
+def test_crack_solver_fields_balance_the_loads():
+    shape = disk(0.05, 16)
+    p = 1e5
+    loads = [((0.0, shape[:, 1].max()), (0.0, -p), 0.005), ((0.0, shape[:, 1].min()), (0.0, p), 0.005)]
+    f = rubble.CrackSolver().fields(shape, loads, probes=np.array([[0.0, 0.0]]))
+    n_cells = len(f["cells"])
+    assert f["cell_stress"].shape == (n_cells, 3) and len(f["cell_safety"]) == n_cells
+    # Balanced loads: the supports carry nothing (tolerance: solver round-off relative to P).
+    assert np.linalg.norm(f["reaction_force"]) < 1e-6 * p
+    # The disk's centre is in horizontal tension and vertical compression (Brazilian test).
+    sxx, syy, _ = f["probe_stress"][0]
+    assert sxx > 0 > syy
+
+
+def test_docstrings():
+    for f in (rubble.run, rubble.Scene.load, rubble.CrackSolver.analyse, rubble.CrackSolver.fields):
+        assert len(f.__doc__) > 200
