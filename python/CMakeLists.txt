@@ -10,7 +10,11 @@ set(RUBBLE_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE PATH
     "Where the Python package is installed, relative to the prefix")
 set(_pkg ${CMAKE_CURRENT_BINARY_DIR}/rubble)
 
-pybind11_add_module(_rubble MODULE src/module.cc)
+# NO_EXTRAS: no LTO (linking against deal.II's hundreds of libraries is slow enough); the
+# gold linker, as deal.II's programs use it.
+pybind11_add_module(_rubble MODULE NO_EXTRAS src/module.cc)
+set_target_properties(_rubble PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_options(_rubble PRIVATE -fuse-ld=gold)
 target_link_libraries(_rubble PRIVATE rubble_adapters rubble_coupling rubble_dem rubble_fem
                                       nlohmann_json::nlohmann_json)
 set_target_properties(_rubble PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_pkg})

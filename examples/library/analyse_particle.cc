@@ -3,7 +3,7 @@
 // Prints the outcome, the crack path and the pieces, with every digit (a test compares the
 // output of this program built against an installed rubble with the same source built in-tree).
 //
-//   analyse_particle [force in N, default 4e5] [solver, default xfem]
+//   analyse_particle [force in N, default 8e5] [solver, default xfem]
 
 #include <cstdio>
 #include <cstdlib>
@@ -16,7 +16,7 @@
 int main(int argc, char** argv)
 try
 {
-  const double force = argc > 1 ? std::strtod(argv[1], nullptr) : 4.0e5; // N
+  const double force = argc > 1 ? std::strtod(argv[1], nullptr) : 8.0e5; // N
   rubble::CrackDef crack; // defaults: XFEM, Q1, ~120 elements, ...
   crack.solver = argc > 2 ? argv[2] : "xfem";
 

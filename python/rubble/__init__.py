@@ -7,7 +7,7 @@
     result["curves"]["axial_strain"]     # the stage samples as numpy arrays
 
     solver = rubble.CrackSolver()        # the crack solver on its own
-    r = solver.analyse(polygon, [((0, 0.02), (0, -4e5)), ((0, -0.02), (0, 4e5))])
+    r = solver.analyse(polygon, [((0, 0.02), (0, -8e5)), ((0, -0.02), (0, 8e5))])
     r["outcome"], r["path"], r["pieces"]
 
 Errors in scenes raise rubble.Error, whose message starts with file:line:column (or

@@ -477,6 +477,9 @@ PYBIND11_MODULE(_rubble, m)
   m.attr("__version__") = RUBBLE_VERSION;
   m.def("deal_ii_version", &fem::deal_ii_version, "The deal.II version rubble was built with.");
   m.def("box2d_version", &dem::box2d_version, "The Box2D version rubble was built with.");
+  m.def("plots_dir", &io::plots_dir,
+        "The folder of the plot scripts a run uses (found relative to this module: "
+        "<prefix>/share/rubble/plots), or '' if not found.");
   m.def(
       "dem_engines", [] { return registry().dem_engines(); },
       "The DEM engines built in (scene key dem.engine).");

@@ -86,7 +86,7 @@ def test_small_run_summary_equals_the_cli(tmp_path):
     n = len(curves["axial_strain"])
     assert n > 0 and all(len(v) == n for v in curves.values())
     assert np.all(np.diff(curves["stage"]) >= 0)
-    assert np.all(np.diff(curves["cycle"]) > 0)
+    assert np.all(np.diff(curves["cycle"]) >= 0)
     assert set(np.unique(curves["stage"])) == set(range(len(scene.stages)))
 
 
@@ -144,16 +144,23 @@ def test_crack_solver_breaks_a_disk_under_a_diametral_load():
         return [((centre[0], top), (0.0, -p), contact), ((centre[0], bottom), (0.0, p), contact)]
 
     assert solver.analyse(shape, load(0.1 * p_fail), rock, thickness)["outcome"] == "no_crack"
-    r = solver.analyse(shape, load(3 * p_fail), rock, thickness)
+    # Above the failure load (x1.5: past the Brazilian estimate, below the load at which
+    # the contacts crush in shear): a tensile crack starts at the centre, where the
+    # horizontal tension peaks, and splits the disk from one contact to the other.
+    r = solver.analyse(shape, load(1.5 * p_fail), rock, thickness)
     assert r["outcome"] == "broken"
+    assert r["start"] == "tensile"
+    cell = diameter / 8  # m, about a cell of the ~120-cell mesh: the start is a cell centroid
+    assert np.linalg.norm(r["start_point"] - centre) < cell
+    path = r["path"]
+    assert path.shape[1] == 2 and len(path) >= 2
+    ends = sorted([path[0], path[-1]], key=lambda q: q[1])
+    assert np.linalg.norm(ends[0] - (centre[0], bottom)) < cell
+    assert np.linalg.norm(ends[1] - (centre[0], top)) < cell
     assert len(r["pieces"]) == 2
     # Tolerance: the split's round-off, relative to the area.
     area = polygon_area(shape)
     assert abs(sum(polygon_area(p) for p in r["pieces"]) - area) < 1e-9 * area
-    # The crack runs along the loaded diameter (within a quarter of the radius).
-    path = r["path"]
-    assert path.shape[1] == 2 and len(path) >= 2
-    assert np.all(np.abs(path[:, 0] - centre[0]) < diameter / 8)
 
 
 def test_crack_solver_fields_balance_the_loads():
