@@ -54,8 +54,11 @@ if(at EQUAL -1)
 endif()
 # 5. The installed Python module imports from the moved prefix and finds its plot scripts.
 if(PYTHON_DIR)
-  run(${CMAKE_COMMAND} -E env "PYTHONPATH=${moved}/${PYTHON_DIR}" /usr/bin/python3 -c
-      "import rubble; print(rubble.__file__); print('plots:', rubble.plots_dir())")
+  # (in a file: a ';' in an argument would split it in run()'s list)
+  file(WRITE "${WORK_DIR}/where.py"
+       "import rubble\nprint(rubble.__file__)\nprint('plots:', rubble.plots_dir())\n")
+  run(${CMAKE_COMMAND} -E env "PYTHONPATH=${moved}/${PYTHON_DIR}" /usr/bin/python3
+      "${WORK_DIR}/where.py")
   string(FIND "${run_output}" "${moved}/${PYTHON_DIR}/rubble/__init__.py" at_module)
   string(FIND "${run_output}" "plots: ${moved}/${RUBBLE_PLOTS_RELDIR}" at_plots)
   if(at_module EQUAL -1 OR at_plots EQUAL -1)
