@@ -14,7 +14,9 @@ set(_pkg ${CMAKE_CURRENT_BINARY_DIR}/rubble)
 # gold linker, as deal.II's programs use it.
 pybind11_add_module(_rubble MODULE NO_EXTRAS src/module.cc)
 set_target_properties(_rubble PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_link_options(_rubble PRIVATE -fuse-ld=gold)
+# --exclude-libs,ALL: the static libraries' symbols bind inside the module (direct calls, no
+# PLT in the DEM loop), as in the `rubble` program.
+target_link_options(_rubble PRIVATE -fuse-ld=gold -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
 target_link_libraries(_rubble PRIVATE rubble_adapters rubble_coupling rubble_dem rubble_fem
                                       nlohmann_json::nlohmann_json)
 set_target_properties(_rubble PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_pkg})
