@@ -4,6 +4,9 @@
 Bisects the diametral load P at which rubble's XFEM crack solver breaks a 50 mm disk, for
 several crack.target_elements, and compares it with the Brazilian estimate
 P = sigma_t pi D t / 2 (sigma_t = ucs / m_i, the Hoek-Brown tensile strength).
+The outcome need not be monotonic in P (a crack may start and stop, or the contacts may fail
+in shear first), so the bisection finds a breaking load inside the bracket, not necessarily
+the smallest one.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/disk_failure_load.py
 """
@@ -32,8 +35,10 @@ print(f"Brazilian estimate: P = {P_BRAZILIAN / 1e3:.1f} kN")
 print("target_elements  failure load (kN)  / estimate")
 for n in (60, 120, 240, 480):
     solver = rubble.CrackSolver(target_elements=n)
-    lo, hi = 0.1 * P_BRAZILIAN, 4 * P_BRAZILIAN  # brackets: no crack below, broken above
-    assert not breaks(solver, lo) and breaks(solver, hi)
+    lo, hi = 0.1 * P_BRAZILIAN, 2 * P_BRAZILIAN  # brackets: no crack below, broken above
+    if breaks(solver, lo) or not breaks(solver, hi):
+        print(f"{n:15d}  not bracketed by [{lo / 1e3:.0f}, {hi / 1e3:.0f}] kN")
+        continue
     while hi - lo > 1e-3 * P_BRAZILIAN:  # bisect to 0.1 % of the estimate
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if breaks(solver, mid) else (mid, hi)
