@@ -16,6 +16,12 @@ endif()
 
 option(RUBBLE_BUILD_TESTS "Build the test suite" ON)
 option(RUBBLE_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# ASan + UBSan on every target (CI's sanitizer stage, scripts/sanitize; use its own build folder).
+option(RUBBLE_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(RUBBLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)

@@ -78,6 +78,13 @@ std::string group_name(const char* prefix, std::size_t k)
 
 hid_t create_h5(const std::string& path)
 {
+  // HDF5 1.10 closes the files still open at exit (H5_term_library, an atexit handler), and
+  // crashes (SIGSEGV in H5F__close_cb) on a file whose H5Fclose failed, as one does when a write
+  // fails (a full disk, a file size limit): the run's exit status 3 became 139. Every file is
+  // closed here explicitly, so that handler is not needed (must come before HDF5 is first used;
+  // later it is a harmless no-op).
+  static const bool no_atexit = (H5dont_atexit(), true);
+  (void)no_atexit;
   const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0)
     throw Error("cannot create '" + path + "'", "check that --out is writable", kWhere);

@@ -41,14 +41,6 @@ std::vector<std::string> declared_effects(const EffectsDef& e)
   return names;
 }
 
-std::string shell_quote(const std::string& s)
-{
-  std::string q = "'";
-  for (char c : s)
-    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 /// `fragment` (per shape; empty: none are): 1 for a piece of a broken grain.
 void write_particles_csv(const ParticleSet& set, const std::string& path,
                          const std::vector<char>& fragment = {})
@@ -245,22 +237,20 @@ std::string run_plot_script(const std::string& script, const std::string& dir)
   const char* env = std::getenv("RUBBLE_PYTHON");
   const std::string python = env && *env ? env : "/usr/bin/python3";
   const std::string path = std::string(RUBBLE_PLOTS_DIR) + "/" + script;
-  const std::string command =
-      shell_quote(python) + " " + shell_quote(path) + " " + shell_quote(dir) + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (!pipe)
-    return "cannot start " + python;
   std::string output;
-  char buffer[512];
-  while (std::fgets(buffer, sizeof buffer, pipe))
-    output += buffer;
-  const int status = ::pclose(pipe);
+  // Not through a shell (popen): rubble knows the interpreter's process, and ends it if a
+  // signal interrupts the run.
+  const int status = run_child({python, path, dir}, output);
   if (status == 0)
     return {};
+  if (status < 0)
+    return output;
   if (output.size() > 2000)
     output = output.substr(output.size() - 2000);
-  return python + " " + script + " failed (status " + std::to_string(WEXITSTATUS(status)) +
-         "): " + output;
+  const std::string how = WIFSIGNALED(status)
+                              ? "killed by signal " + std::to_string(WTERMSIG(status))
+                              : "status " + std::to_string(WEXITSTATUS(status));
+  return python + " " + script + " failed (" + how + "): " + output;
 }
 
 bool record_plot(const std::string& script, const StagedOutput& out, nlohmann::ordered_json& plots,

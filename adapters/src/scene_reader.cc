@@ -176,9 +176,10 @@ struct Context
   std::string file;
   std::map<std::string, std::string> overrides; ///< full key path -> "--set ..." text
   std::map<std::string, std::string> locations; ///< full key path -> where it was written
-  /// Unknown keys found so far: reading goes on past them, so that one report names them all
-  /// (and the first other error, if any), up to kMaxReportedErrors.
-  std::vector<Error> unknown_keys;
+  /// Errors of single keys found so far (unknown keys, wrong types, values out of range or not
+  /// among the choices, missing required keys, invalid polygons): reading goes on past them, so
+  /// that one report names them all in file order, up to kMaxReportedErrors.
+  std::vector<Error> errors;
   bool describe = false;
   std::vector<SceneTableDoc> reference; ///< describe mode: the tables in reading order
 
@@ -224,7 +225,8 @@ class Reader
 {
 public:
   Reader(Context& ctx, const toml::table* table, std::string path)
-      : ctx_(ctx), table_(ctx.describe ? nullptr : table), path_(std::move(path))
+      : ctx_(ctx), table_(ctx.describe ? nullptr : table), path_(std::move(path)),
+        errors_at_start_(ctx.errors.size())
   {
   }
 
@@ -245,6 +247,7 @@ public:
 
   void real(const std::string& key, double& target, Unit unit, Range range, const std::string& doc,
             bool required = false)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return number_text(target / unit.to_si); }, std::string("number, ") + unit.name,
@@ -265,9 +268,14 @@ public:
            "give a value in " + range.text() + " (" + unit.name + ")");
     target = v * unit.to_si;
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   template <class Int>
   void integer(const std::string& key, Int& target, Range range, const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return std::to_string(target); }, "integer", range.text(), doc);
@@ -287,11 +295,16 @@ public:
            "give a whole number in " + range.text());
     target = static_cast<Int>(v);
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   /// A number without a default value: `target` keeps its value when the key is absent, and
   /// the reference shows `default_text` (what applies instead).
   void optional_real(const std::string& key, double& target, Unit unit, Range range,
                      const std::string& default_text, const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return default_text; }, std::string("number, ") + unit.name, range.text(), doc);
@@ -307,8 +320,13 @@ public:
            "give a value in " + range.text() + " (" + unit.name + ")");
     target = v * unit.to_si;
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   void boolean(const std::string& key, bool& target, const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return std::string(target ? "true" : "false"); }, "boolean", "", doc);
@@ -320,8 +338,13 @@ public:
            "write " + key + " = true or " + key + " = false");
     target = b->get();
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   void text(const std::string& key, std::string& target, const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return "\"" + target + "\""; }, "string", "", doc);
@@ -333,10 +356,15 @@ public:
            "put the value in double quotes");
     target = s->get();
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   /// A string from a fixed set of names.
   void name(const std::string& key, std::string& target, const std::vector<std::string>& options,
             const std::string& doc, bool required = false)
+  try
   {
     const toml::node* n = lookup(
         key, [&] { return "\"" + target + "\""; }, "string", "one of: " + join(options), doc,
@@ -356,13 +384,20 @@ public:
     }
     target = s->get();
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
-  /// A name that selects an enumerator.
+  /// A name that selects an enumerator. A `selector` chooses which of the table's keys apply
+  /// (see only_for): when it is wrong or missing, the table's keys are still read and checked,
+  /// but not whether they apply (that would be judged against a kind the user did not mean).
   template <class E>
   void choice(const std::string& key, E& target,
               const std::vector<std::pair<std::string, E>>& options, const std::string& doc,
-              bool required = false)
+              bool required = false, bool selector = false)
   {
+    const std::size_t errors_before = ctx_.errors.size();
     std::vector<std::string> names;
     std::string current;
     for (const auto& [n, e] : options)
@@ -372,12 +407,15 @@ public:
         current = n;
     }
     name(key, current, names, doc, required);
+    if (selector && ctx_.errors.size() > errors_before)
+      selector_failed_ = true;
     for (const auto& [n, e] : options)
       if (n == current)
         target = e;
   }
 
   void vec2(const std::string& key, Vec2& target, Unit unit, const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key,
@@ -391,10 +429,15 @@ public:
       return;
     target = point(*n, key, unit);
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   /// An array of numbers, each in `range` (scene units).
   void reals(const std::string& key, std::vector<double>& target, Unit unit, Range range,
              const std::string& doc)
+  try
   {
     const toml::node* n = lookup(
         key,
@@ -426,10 +469,15 @@ public:
       target.push_back(v * unit.to_si);
     }
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   /// An array of [x, y] points, e.g. the vertices of a polygon.
   void points(const std::string& key, std::vector<Vec2>& target, Unit unit, const std::string& doc,
               bool required = false)
+  try
   {
     const toml::node* n = lookup(
         key, [] { return std::string("(none)"); }, std::string("[[x, y], ...], ") + unit.name, "",
@@ -444,11 +492,16 @@ public:
     for (const toml::node& p : *a)
       target.push_back(point(p, key, unit));
   }
+  catch (const Error& e)
+  {
+    record(e);
+  }
 
   /// Calls `read(sub_reader)` for the sub-table `key` if it is present (or, when describing,
   /// once with the defaults). Returns whether it was present.
   template <class Fn>
   bool table(const std::string& key, Fn&& read)
+  try
   {
     known_.insert(key);
     if (ctx_.describe)
@@ -466,15 +519,21 @@ public:
            "write it as a section [" + join_path(key) + "] with keys below it");
     check_applies(*n, key);
     Reader sub(ctx_, t, join_path(key));
-    read(sub);
+    sub.read_guarded([&] { read(sub); });
     sub.finish();
     return true;
+  }
+  catch (const Error& e)
+  {
+    record(e);
+    return false;
   }
 
   /// Calls `read(sub_reader, index)` for each table of the array of tables `key`.
   /// Returns the number of tables (when describing, calls once with index -1).
   template <class Fn>
   int tables(const std::string& key, Fn&& read)
+  try
   {
     known_.insert(key);
     if (ctx_.describe)
@@ -495,11 +554,16 @@ public:
     for (const toml::node& e : *a)
     {
       Reader sub(ctx_, e.as_table(), join_path(key) + "[" + std::to_string(i) + "]");
-      read(sub, i);
+      sub.read_guarded([&] { read(sub, i); });
       sub.finish();
       ++i;
     }
     return i;
+  }
+  catch (const Error& e)
+  {
+    record(e);
+    return 0;
   }
 
   /// Every key of the table must have been read: the rest are unknown.
@@ -517,12 +581,31 @@ public:
       const std::vector<std::string> candidates(known_.begin(), known_.end());
       if (const std::string near = nearest(key, candidates); !near.empty())
         hint = "did you mean '" + near + "'? (" + hint + ")";
-      ctx_.unknown_keys.emplace_back("unknown key '" + join_path(key) + "'", hint,
-                                     ctx_.where(k.source(), join_path(key)));
+      ctx_.errors.emplace_back("unknown key '" + join_path(key) + "'", hint,
+                               ctx_.where(k.source(), join_path(key)));
     }
   }
 
   const std::string& path() const { return path_; }
+  /// No error found in this table so far (checks across its keys are meaningful).
+  bool clean() const { return ctx_.errors.size() == errors_at_start_; }
+  /// Keeps `e` for the report and goes on reading.
+  void record(const Error& e) { ctx_.errors.push_back(e); }
+  /// Runs `read` (a table's keys), keeping an error that escapes it (a check of the table's
+  /// values, such as an invalid polygon) for the report; the keys after it in that table are
+  /// not read.
+  template <class Fn>
+  void read_guarded(Fn&& read)
+  {
+    try
+    {
+      read();
+    }
+    catch (const Error& e)
+    {
+      record(e);
+    }
+  }
   /// Where the key `full_path` was written (after it was read).
   std::string location(const std::string& full_path) const { return ctx_.location_of(full_path); }
   std::string join_path(const std::string& key) const
@@ -567,7 +650,7 @@ private:
 
   void check_applies(const toml::node& n, const std::string& key)
   {
-    if (!only_for_.empty() &&
+    if (!only_for_.empty() && !selector_failed_ &&
         std::find(only_for_.begin(), only_for_.end(), current_kind_) == only_for_.end())
       fail(n, key,
            "does not apply to '" + current_kind_ + "' (it applies to: " + join(only_for_) + ")",
@@ -624,6 +707,8 @@ private:
   std::set<std::string> known_;
   std::vector<std::string> only_for_;
   std::string current_kind_;
+  bool selector_failed_ = false; ///< the table's selector was wrong or missing
+  std::size_t errors_at_start_;  ///< ctx_.errors.size() when this table's reading began
 };
 
 // ---------------------------------------------------------------------------------------
@@ -653,7 +738,7 @@ void read_particles(Reader& r, ParticleSetDef& p)
             "sized by a grading curve, placed loosely in a circle) or an explicit list.");
   static const std::vector<std::pair<std::string, ParticleSource>> sources{
       {"generator", ParticleSource::generator}, {"explicit", ParticleSource::explicit_list}};
-  r.choice("source", p.source, sources, "where the particles come from");
+  r.choice("source", p.source, sources, "where the particles come from", false, true);
   const std::string source = p.source == ParticleSource::generator ? "generator" : "explicit";
   r.text("material", p.material, "material of the particles (a [[material]] name)");
   r.only_for({"generator"}, source);
@@ -706,7 +791,7 @@ void read_particles(Reader& r, ParticleSetDef& p)
              g.points("vertices_m", e.vertices, kMetre,
                       "vertices of a convex polygon, in order around it (either direction)", true);
              g.text("material", e.material, "material name; empty: particles.material");
-             if (i >= 0)
+             if (i >= 0 && g.clean())
              {
                try
                {
@@ -732,7 +817,7 @@ void read_stage(Reader& r, StageDef& s, int index)
       {"relax", StageType::relax},
       {"hydrostatic", StageType::hydrostatic},
       {"biaxial_shear", StageType::biaxial_shear}};
-  r.choice("type", s.type, types, "what the stage does", true);
+  r.choice("type", s.type, types, "what the stage does", true, true);
   std::string type;
   for (const auto& [n, t] : types)
     if (t == s.type)
@@ -928,7 +1013,7 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                  "the sides, then axial load; uniaxial: axial load (with an optional flaw); "
                  "simple_shear: a grain sheared by two offset contacts (left half of the top face, "
                  "right half of the bottom one) whose forces are collinear",
-                 true);
+                 true, true);
         std::string test;
         for (const auto& [n, t] : tests)
           if (t == d.test)
@@ -1414,13 +1499,14 @@ void check_characters(const std::string& text, const std::string& source_name)
 /// print one line per key).
 constexpr std::size_t kMaxReportedErrors = 20;
 
-/// One error naming every unknown key found and, after them, `also` (the error that stopped
-/// the reading, if any): the first is the error's problem, hint and location; the others
-/// follow in its hint, each in the same `where: error: ...` form.
-Error combined_error(const std::vector<Error>& unknown, const Error* also)
+/// One error naming every error of single keys found (`errors`, at least one), in file order
+/// (line, column; --set locations after the file's): the first is the error's problem, hint
+/// and location; the others follow in its hint, each in the same `where: error: ...` form, up
+/// to kMaxReportedErrors in all, then how many were left out.
+Error combined_error(const std::vector<Error>& errors)
 {
   std::vector<const Error*> all;
-  for (const Error& e : unknown)
+  for (const Error& e : errors)
     all.push_back(&e);
   // In the order of the file (line, column); --set locations after the file's.
   auto position = [](const Error* e)
@@ -1443,8 +1529,6 @@ Error combined_error(const std::vector<Error>& unknown, const Error* also)
   };
   std::stable_sort(all.begin(), all.end(),
                    [&](const Error* a, const Error* b) { return position(a) < position(b); });
-  if (also)
-    all.push_back(also);
   const Error& first = *all.front();
   std::string hint = first.hint();
   const std::size_t shown = std::min(all.size(), kMaxReportedErrors);
@@ -1461,18 +1545,12 @@ SceneDef read(toml::table& root, Context& ctx, const std::vector<std::string>& o
   for (const std::string& o : overrides)
     apply_override(ctx, root, o);
   SceneDef scene;
-  try
-  {
-    read_scene_keys(ctx, &root, scene);
-  }
-  catch (const Error& e)
-  {
-    if (ctx.unknown_keys.empty())
-      throw;
-    throw combined_error(ctx.unknown_keys, &e);
-  }
-  if (!ctx.unknown_keys.empty())
-    throw combined_error(ctx.unknown_keys, nullptr);
+  read_scene_keys(ctx, &root, scene);
+  if (!ctx.errors.empty())
+    throw combined_error(ctx.errors);
+  // Checks across keys only on a scene whose every key was read: on a value left at its
+  // default by an error they would report a mistake the user did not make. They stop at the
+  // first.
   check_scene(ctx, scene);
   resolve_stiffness_ratio(ctx, scene);
   scene.source = ctx.file;

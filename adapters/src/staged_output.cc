@@ -2,15 +2,21 @@
 
 #include "rubble/error.h"
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <pthread.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <system_error>
 #include <thread>
 #include <unistd.h>
+
+extern char** environ;
 
 namespace fs = std::filesystem;
 
@@ -22,6 +28,23 @@ namespace
 /// and a signal's clean-up exclusive.
 std::mutex g_signal_mutex;
 std::string g_staging;
+/// The child that run_child waits for (0: none), which a signal must end.
+pid_t g_child = 0;
+
+/// Ends `pid` (SIGTERM; SIGKILL if it is still there after 2 s) and reaps it.
+void end_child(pid_t pid)
+{
+  ::kill(pid, SIGTERM);
+  for (int k = 0; k < 200; ++k)
+  {
+    const pid_t r = ::waitpid(pid, nullptr, WNOHANG);
+    if (r == pid || (r < 0 && errno == ECHILD))
+      return;
+    ::usleep(10000);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
 
 /// True if `a` is `b` or one of its parents (both canonical).
 bool contains(const fs::path& a, const fs::path& b)
@@ -177,10 +200,78 @@ void handle_termination_signals()
         }
         else
           std::fprintf(stderr, "\nrubble: interrupted (%s)\n", name);
+        if (g_child > 0)
+          end_child(g_child);
         std::fflush(stderr);
         std::_Exit(128 + sig);
       })
       .detach();
+}
+
+int run_child(const std::vector<std::string>& argv, std::string& output)
+{
+  output.clear();
+  int fds[2];
+  if (::pipe(fds) != 0)
+  {
+    output = std::string("cannot create a pipe: ") + std::strerror(errno);
+    return -1;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, fds[1]);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  std::vector<char*> args;
+  for (const std::string& a : argv)
+    args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  int spawned = 0;
+  {
+    // Started and registered under the signal lock: a signal's clean-up sees the child.
+    const std::lock_guard<std::mutex> lock(g_signal_mutex);
+    spawned = ::posix_spawnp(&pid, args[0], &actions, &attr, args.data(), environ);
+    if (spawned == 0)
+      g_child = pid;
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  ::close(fds[1]);
+  if (spawned != 0)
+  {
+    ::close(fds[0]);
+    output = "cannot start " + argv[0] + ": " + std::strerror(spawned);
+    return -1;
+  }
+  char buffer[512];
+  for (;;)
+  {
+    const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+    if (n > 0)
+      output.append(buffer, static_cast<std::size_t>(n));
+    else if (n == 0 || errno != EINTR)
+      break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR)
+  {
+  }
+  const std::lock_guard<std::mutex> lock(g_signal_mutex);
+  g_child = 0;
+  return status;
 }
 
 } // namespace rubble::io

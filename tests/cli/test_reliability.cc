@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <sstream>
 #include <string>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <utility>
@@ -308,5 +309,144 @@ TEST(Reliability, EveryPlotScriptsOutcomeIsRecorded)
     EXPECT_NE(ok.find(std::string("\"") + script + "\": \"ok\""), std::string::npos)
         << script << "\n"
         << ok;
+  fs::remove_all(d);
+}
+
+namespace
+{
+/// Runs rubble with `args` and the resource limit `resource` = `limit` (setrlimit in the child),
+/// its output into `log`; returns its exit status (-1 if it did not exit normally). SIGXFSZ is
+/// ignored, so that a write past RLIMIT_FSIZE fails (EFBIG) instead of killing the process.
+int limited_status(const std::vector<std::string>& args, int resource, rlim_t limit,
+                   const fs::path& log)
+{
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    if (!f || ::dup2(STDOUT_FILENO, STDERR_FILENO) < 0)
+      ::_exit(126);
+    std::signal(SIGXFSZ, SIG_IGN);
+    const rlimit l{limit, limit};
+    if (::setrlimit(resource, &l) != 0)
+      ::_exit(125);
+    std::vector<char*> argv{const_cast<char*>(RUBBLE_EXE)};
+    for (const std::string& a : args)
+      argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(RUBBLE_EXE, argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// The folders and files in `d`, by name.
+std::vector<std::string> entries(const fs::path& d)
+{
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(d))
+    names.push_back(e.path().filename().string());
+  return names;
+}
+} // namespace
+
+TEST(Reliability, AnErrorAfterTheWorkStartedExits3AndKeepsWhatWasWritten)
+{
+  // The run is valid; its results cannot all be written (files may not grow past 16 KiB, so
+  // HDF5 fails on results.h5). That is an error after the work started: exit 3, --out is not
+  // created, and the staging folder with what was written is kept and named.
+  const fs::path d = temp_dir("exit3");
+  const fs::path out = d / "out";
+  const fs::path log = d / "log.txt";
+  const int status = limited_status({"run", kGenerateOnly, "--out", out.string(), "--set",
+                                     "particles.count=40", "--set", "output.plots=false"},
+                                    RLIMIT_FSIZE, 16 * 1024, log);
+  const std::string output = read(log);
+  EXPECT_EQ(status, 3) << output;
+  EXPECT_FALSE(fs::exists(out)) << output;
+  const std::string staging = out.string() + ".partial-";
+  const std::size_t at = output.find("what it wrote is kept in " + staging);
+  ASSERT_NE(at, std::string::npos) << output;
+  std::vector<std::string> kept;
+  for (const std::string& name : entries(d))
+    if (name.rfind("out.partial-", 0) == 0)
+      kept.push_back(name);
+  ASSERT_EQ(kept.size(), 1u) << output;
+  EXPECT_NE(output.find(kept[0]), std::string::npos) << output;
+  EXPECT_TRUE(fs::exists(d / kept[0] / "particles.csv")) << output;
+  EXPECT_NE(output.find("error: "), std::string::npos) << output;
+  fs::remove_all(d);
+}
+
+TEST(Reliability, AnInternalErrorExits70WithTheSceneSeedAndVersion)
+{
+  // An exception that is not one of rubble's located errors is an internal error: here
+  // std::bad_alloc, the address space being limited to what the program itself needs (1 GiB)
+  // while the scene asks for ten million particles (their placement alone needs more).
+  const fs::path d = temp_dir("exit70");
+  const fs::path log = d / "log.txt";
+  const int status = limited_status(
+      {"check", kGenerateOnly, "--set", "particles.count=10000000", "--set", "seed=4242"},
+      RLIMIT_AS, rlim_t(1) << 30, log);
+  const std::string output = read(log);
+  EXPECT_EQ(status, 70) << output;
+  EXPECT_NE(output.find("rubble: internal error: "), std::string::npos) << output;
+  EXPECT_NE(output.find("scene " + kGenerateOnly + ", seed 4242"), std::string::npos) << output;
+  EXPECT_NE(output.find("rubble 0.1.0"), std::string::npos) << output;
+  fs::remove_all(d);
+}
+
+TEST(Reliability, SigintDuringAPlotEndsThePlotAndLeavesNoPartialFolder)
+{
+  // The "interpreter" of the plot scripts writes its process id and sleeps: the run is
+  // interrupted while it plots. rubble must exit 130, remove its staging folder and end the
+  // plot process too (before, it blocked SIGINT in the child and left it running).
+  const fs::path d = temp_dir("plotsig");
+  const fs::path work = d / "work";
+  fs::create_directories(work);
+  const fs::path fake = d / "slow_python";
+  const fs::path pid_file = d / "plot.pid";
+  write(fake, "#!/bin/sh\necho $$ > '" + pid_file.string() + "'\nexec sleep 60\n");
+  fs::permissions(fake, fs::perms::owner_all);
+  ::setenv("RUBBLE_PYTHON", fake.c_str(), 1);
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    const std::string out = (work / "out").string();
+    ::execl(RUBBLE_EXE, RUBBLE_EXE, "run", kGenerateOnly.c_str(), "--out", out.c_str(), "--set",
+            "particles.count=20", "--set", "output.plots=true", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::unsetenv("RUBBLE_PYTHON");
+  // Wait (up to 60 s) for the plot process to start.
+  pid_t plot = 0;
+  for (int k = 0; k < 6000 && plot == 0; ++k)
+  {
+    std::istringstream(read(pid_file)) >> plot;
+    if (plot == 0)
+      ::usleep(10000);
+  }
+  ASSERT_GT(plot, 0) << "the plot never started";
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << status;
+  EXPECT_TRUE(fs::is_empty(work)) << "something was left in " << work;
+  // The plot process is gone: no process, or a zombie that nobody has reaped yet (a child of
+  // a PID 1 that does not reap), within 5 s.
+  auto alive = [&]
+  {
+    const std::string stat = read("/proc/" + std::to_string(plot) + "/stat");
+    const std::size_t paren = stat.rfind(')');
+    return !stat.empty() && paren != std::string::npos && paren + 2 < stat.size() &&
+           stat[paren + 2] != 'Z';
+  };
+  for (int k = 0; k < 500 && alive(); ++k)
+    ::usleep(10000);
+  EXPECT_FALSE(alive()) << "the plot process " << plot << " outlived the run";
+  if (alive())
+    ::kill(plot, SIGKILL);
   fs::remove_all(d);
 }

@@ -2,8 +2,11 @@
 #include "rubble/error.h"
 #include "rubble/io/scene_reader.h"
 
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <string>
+#include <utility>
+#include <vector>
 
 using rubble::Error;
 using rubble::SceneDef;
@@ -203,6 +206,112 @@ TEST(SceneErrors, EveryUnknownKeyIsReportedAtOnceInFileOrder)
   EXPECT_NE(text.find("s.toml:3:1: error: unknown key 'dem.time_step_safty'"), std::string::npos)
       << text;
   EXPECT_NE(text.find("did you mean 'time_step_safety'"), std::string::npos) << text;
+}
+
+/// Where each "s.toml:LINE:COLUMN: error:" of a report is, in the order the report gives them.
+static std::vector<std::pair<int, int>> reported_positions(const std::string& report)
+{
+  std::vector<std::pair<int, int>> out;
+  const std::string tag = "s.toml:";
+  for (std::size_t at = report.find(tag); at != std::string::npos; at = report.find(tag, at + 1))
+  {
+    int line = 0, column = 0, end = 0;
+    if (std::sscanf(report.c_str() + at + tag.size(), "%d:%d: error:%n", &line, &column, &end) ==
+            2 &&
+        end > 0)
+      out.emplace_back(line, column);
+  }
+  return out;
+}
+
+TEST(SceneErrors, TypeAndRangeErrorsAreAllReportedAtOnceInFileOrder)
+{
+  // Errors of every kind of single key, in tables the reader visits in another order than the
+  // file's ([dem] and [crack] are read after [particles] and the stages): one report names
+  // them all, each at its position, in file order.
+  const std::string text = R"([dem]
+time_step_safety = 1.5
+engine = 3
+[particles]
+count = "many"
+aspect_ratio_max = 50
+[[stage]]
+type = "relax"
+unbalanced_force_ratio = -1
+[crack]
+element = "q3"
+target_elements = 2.5
+[[material]]
+name = "rock"
+ucs_mpa = true
+)";
+  const Error e = error_of(text);
+  const std::string report = e.what();
+  const std::vector<std::pair<int, int>> expected{{2, 20}, {3, 10},  {5, 9},   {6, 20},
+                                                  {9, 26}, {11, 11}, {12, 19}, {15, 11}};
+  EXPECT_EQ(reported_positions(report), expected) << report;
+  EXPECT_EQ(e.where(), "s.toml:2:20");
+  for (const char* problem :
+       {"'dem.time_step_safety' = 1.5 is outside the allowed range",
+        "'dem.engine' must be a string", "'particles.count' must be an integer, got a string",
+        "'particles.aspect_ratio_max' = 50 is outside", "'stage[0].unbalanced_force_ratio' = -1",
+        "'crack.element' 'q3' is not a valid choice", "'crack.target_elements' must be an integer",
+        "'material[0].ucs_mpa' must be a number"})
+    EXPECT_NE(report.find(problem), std::string::npos) << problem << "\n" << report;
+  EXPECT_EQ(report.find("more errors not shown"), std::string::npos) << report;
+}
+
+TEST(SceneErrors, UnknownKeysAndValueErrorsShareOneReport)
+{
+  const Error e = error_of("seedd = 3\n[dem]\ntime_step_safety = 0\ntime_step_safty = 0.3\n");
+  const std::vector<std::pair<int, int>> expected{{1, 1}, {3, 20}, {4, 1}};
+  EXPECT_EQ(reported_positions(e.what()), expected) << e.what();
+}
+
+TEST(SceneErrors, AWrongSelectorDoesNotMakeTheTableKeysWrong)
+{
+  // The stage's type is misspelt: its keys are still checked for type and range, but not
+  // against the default type (pressure_mpa would "not apply to isotropic_compaction").
+  const Error e = error_of(
+      "[boundary]\ntype = \"rubber_ring\"\n[[stage]]\ntype = \"hydrostatc\"\npressure_mpa = 2\n"
+      "stress_tolerance = -1\n");
+  const std::string report = e.what();
+  const std::vector<std::pair<int, int>> expected{{4, 8}, {6, 20}};
+  EXPECT_EQ(reported_positions(report), expected) << report;
+  EXPECT_EQ(report.find("does not apply"), std::string::npos) << report;
+  EXPECT_NE(report.find("did you mean \"hydrostatic\""), std::string::npos) << report;
+}
+
+TEST(SceneErrors, ChecksAcrossKeysWaitForAFileWithoutKeyErrors)
+{
+  // edges_max < edges_min is a check across keys; with a key error in the file it is not
+  // made (the values may be defaults standing in for the wrong ones), and the report names
+  // the key error alone. Alone, it is reported.
+  const Error both = error_of("[particles]\nedges_min = 8\nedges_max = 5\ncount = -1\n");
+  EXPECT_EQ(reported_positions(both.what()), (std::vector<std::pair<int, int>>{{4, 9}}))
+      << both.what();
+  const Error alone = error_of("[particles]\nedges_min = 8\nedges_max = 5\n");
+  EXPECT_NE(alone.problem().find("edges_max is smaller than particles.edges_min"),
+            std::string::npos)
+      << alone.what();
+}
+
+TEST(SceneErrors, BeyondTheLimitTheReportSaysHowManyWereLeftOut)
+{
+  // 25 materials, each with a negative strength: 25 errors, of which the report shows the
+  // first 20 in file order and counts the other 5.
+  std::string text;
+  for (int i = 0; i < 25; ++i)
+    text += "[[material]]\nname = \"m" + std::to_string(i) + "\"\nucs_mpa = -1\n";
+  const Error e = error_of(text);
+  const std::string report = e.what();
+  const std::vector<std::pair<int, int>> positions = reported_positions(report);
+  ASSERT_EQ(positions.size(), 20u) << report;
+  for (int i = 0; i < 20; ++i)
+    EXPECT_EQ(positions[static_cast<std::size_t>(i)], std::make_pair(3 * i + 3, 11));
+  EXPECT_NE(report.find("(5 more errors not shown)"), std::string::npos) << report;
+  EXPECT_NE(report.find("'material[19].ucs_mpa'"), std::string::npos);
+  EXPECT_EQ(report.find("'material[20].ucs_mpa'"), std::string::npos);
 }
 
 TEST(SceneErrors, UnknownTopLevelTable)

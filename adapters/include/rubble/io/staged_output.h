@@ -5,6 +5,7 @@
 /// and an output folder never mixes the files of two runs.
 
 #include <string>
+#include <vector>
 
 namespace rubble::io
 {
@@ -50,5 +51,13 @@ private:
 /// starts) and handles them in a thread of their own, which removes the current staging
 /// folder, prints what it did and exits with 128 + the signal (130, 143).
 void handle_termination_signals();
+
+/// Runs the program `argv[0]` (searched in PATH) with arguments `argv`, its standard output
+/// and error into one string, and returns its wait status (as waitpid's; -1 if it could not be
+/// started, with the reason in `output`). The child runs with SIGINT and SIGTERM unblocked
+/// and at their default action (handle_termination_signals blocks them in rubble), and while
+/// it runs, a termination signal of rubble ends it too (SIGTERM, then SIGKILL after 2 s),
+/// before rubble exits: no child outlives an interrupted run.
+int run_child(const std::vector<std::string>& argv, std::string& output);
 
 } // namespace rubble::io
