@@ -354,15 +354,16 @@ std::vector<std::string> entries(const fs::path& d)
 
 TEST(Reliability, AnErrorAfterTheWorkStartedExits3AndKeepsWhatWasWritten)
 {
-  // The run is valid; its results cannot all be written (files may not grow past 16 KiB, so
+  // The run is valid; its results cannot all be written (files may not grow past 16 KiB:
   // HDF5 fails on results.h5). That is an error after the work started: exit 3, --out is not
   // created, and the staging folder with what was written is kept and named.
   const fs::path d = temp_dir("exit3");
   const fs::path out = d / "out";
   const fs::path log = d / "log.txt";
-  const int status = limited_status({"run", kGenerateOnly, "--out", out.string(), "--set",
-                                     "particles.count=40", "--set", "output.plots=false"},
-                                    RLIMIT_FSIZE, 16 * 1024, log);
+  const int status = limited_status(
+      {"run", kReduced, "--out", out.string(), "--set", "particles.count=40", "--set",
+       "stage[3].max_axial_strain_percent=0.2", "--set", "output.plots=false"},
+      RLIMIT_FSIZE, 16 * 1024, log);
   const std::string output = read(log);
   EXPECT_EQ(status, 3) << output;
   EXPECT_FALSE(fs::exists(out)) << output;
