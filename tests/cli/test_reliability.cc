@@ -4,6 +4,7 @@
 #include "cli/cli_test_util.h"
 
 #include <array>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -314,17 +315,21 @@ TEST(Reliability, EveryPlotScriptsOutcomeIsRecorded)
 
 namespace
 {
-/// Runs rubble with `args` and the resource limit `resource` = `limit` (setrlimit in the child),
-/// its output into `log`; returns its exit status (-1 if it did not exit normally). SIGXFSZ is
-/// ignored, so that a write past RLIMIT_FSIZE fails (EFBIG) instead of killing the process.
-int limited_status(const std::vector<std::string>& args, int resource, rlim_t limit,
-                   const fs::path& log)
+/// Runs rubble with `args` and the resource limit `resource` = `limit` (setrlimit in the child);
+/// returns its exit status (-1 if it did not exit normally) and its output (through a pipe, which
+/// RLIMIT_FSIZE does not limit). SIGXFSZ is ignored, so that a write past RLIMIT_FSIZE fails
+/// (EFBIG) instead of killing the process.
+Result run_limited(const std::vector<std::string>& args, int resource, rlim_t limit)
 {
+  int fds[2];
+  Result r;
+  if (::pipe(fds) != 0)
+    return r;
   const pid_t pid = ::fork();
   if (pid == 0)
   {
-    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
-    if (!f || ::dup2(STDOUT_FILENO, STDERR_FILENO) < 0)
+    ::close(fds[0]);
+    if (::dup2(fds[1], STDOUT_FILENO) < 0 || ::dup2(fds[1], STDERR_FILENO) < 0)
       ::_exit(126);
     std::signal(SIGXFSZ, SIG_IGN);
     const rlimit l{limit, limit};
@@ -337,9 +342,15 @@ int limited_status(const std::vector<std::string>& args, int resource, rlim_t li
     ::execv(RUBBLE_EXE, argv.data());
     ::_exit(127);
   }
+  ::close(fds[1]);
+  char buffer[4096];
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) > 0;)
+    r.output.append(buffer, static_cast<std::size_t>(n));
+  ::close(fds[0]);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
 }
 
 /// The folders and files in `d`, by name.
@@ -359,13 +370,12 @@ TEST(Reliability, AnErrorAfterTheWorkStartedExits3AndKeepsWhatWasWritten)
   // created, and the staging folder with what was written is kept and named.
   const fs::path d = temp_dir("exit3");
   const fs::path out = d / "out";
-  const fs::path log = d / "log.txt";
-  const int status = limited_status(
-      {"run", kReduced, "--out", out.string(), "--set", "particles.count=40", "--set",
-       "stage[3].max_axial_strain_percent=0.2", "--set", "output.plots=false"},
-      RLIMIT_FSIZE, 16 * 1024, log);
-  const std::string output = read(log);
-  EXPECT_EQ(status, 3) << output;
+  const Result r =
+      run_limited({"run", kReduced, "--out", out.string(), "--set", "particles.count=40", "--set",
+                   "stage[3].max_axial_strain_percent=0.2", "--set", "output.plots=false"},
+                  RLIMIT_FSIZE, 16 * 1024);
+  const std::string& output = r.output;
+  EXPECT_EQ(r.status, 3) << output;
   EXPECT_FALSE(fs::exists(out)) << output;
   const std::string staging = out.string() + ".partial-";
   const std::size_t at = output.find("what it wrote is kept in " + staging);
@@ -386,17 +396,16 @@ TEST(Reliability, AnInternalErrorExits70WithTheSceneSeedAndVersion)
   // An exception that is not one of rubble's located errors is an internal error: here
   // std::bad_alloc, the address space being limited to what the program itself needs (1 GiB)
   // while the scene asks for ten million particles (their placement alone needs more).
-  const fs::path d = temp_dir("exit70");
-  const fs::path log = d / "log.txt";
-  const int status = limited_status(
+  const Result r = run_limited(
       {"check", kGenerateOnly, "--set", "particles.count=10000000", "--set", "seed=4242"},
-      RLIMIT_AS, rlim_t(1) << 30, log);
-  const std::string output = read(log);
-  EXPECT_EQ(status, 70) << output;
+      RLIMIT_AS, rlim_t(1) << 30);
+  const std::string& output = r.output;
+  EXPECT_EQ(r.status, 70) << output;
   EXPECT_NE(output.find("rubble: internal error: "), std::string::npos) << output;
   EXPECT_NE(output.find("scene " + kGenerateOnly + ", seed 4242"), std::string::npos) << output;
-  EXPECT_NE(output.find("rubble 0.1.0"), std::string::npos) << output;
-  fs::remove_all(d);
+  const std::size_t version = output.find("\n  rubble ");
+  ASSERT_NE(version, std::string::npos) << output;
+  EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(output[version + 10]))) << output;
 }
 
 TEST(Reliability, SigintDuringAPlotEndsThePlotAndLeavesNoPartialFolder)
