@@ -3,6 +3,7 @@
 #include "rubble/breakage_measures.h"
 #include "rubble/error.h"
 #include "rubble/io/hdf5_writer.h"
+#include "rubble/io/run_summary.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -477,6 +478,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
   if (report.dem_built)
     j["substitutions"] = report.dem_substitutions;
   j["wall_time_s"] = report.wall_seconds;
+  j["peak_rss_mb"] = peak_rss_mb();
 
   if (scene.output.polygons)
   {

@@ -4,6 +4,7 @@
 
 #include <cstdarg>
 #include <cstdio>
+#include <sys/resource.h>
 
 namespace rubble::io
 {
@@ -85,6 +86,14 @@ std::string key_results(const SceneDef& scene, const RunReport& r, const std::st
   }
   t += line("  %.1f s; results in %s\n", r.wall_seconds, out_dir.c_str());
   return t;
+}
+
+double peak_rss_mb()
+{
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0)
+    return 0.0;
+  return static_cast<double>(u.ru_maxrss) / 1024.0; // Linux: ru_maxrss in KiB
 }
 
 } // namespace rubble::io

@@ -885,6 +885,10 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
         c.choice("mesh", s.crack.mesh, meshes, "mesh of each particle");
         c.integer("target_elements", s.crack.target_elements, closed(4, 1e6),
                   "elements per particle (the paper: about 120)");
+        c.integer("cache_mb", s.crack.cache_mb, closed(0, 1e7),
+                  "MB, memory budget of the per-particle crack models (xfem); least recently "
+                  "used ones beyond it are rebuilt when needed, so results do not depend on it; "
+                  "0 = unlimited");
         static const std::vector<std::pair<std::string, SupportScheme>> supports{
             {"statically_determinate", SupportScheme::statically_determinate},
             {"inertia_relief", SupportScheme::inertia_relief}};

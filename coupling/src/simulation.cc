@@ -301,6 +301,7 @@ RunReport Simulation::run(const ProgressFn& progress)
   if (needs_dem())
   {
     std::unique_ptr<DemEngine> dem = registry_.make_dem_engine(scene_);
+    dem->set_threads(threads_);
     report.dem_built = true;
     const ParticleSet& set = report.particles;
     for (std::size_t i = 0; i < set.shapes.size(); ++i)

@@ -1674,6 +1674,39 @@ int XfemModel::n_factorizations() const
 {
   return impl_->n_factorizations;
 }
+std::size_t XfemModel::memory_bytes() const
+{
+  // Sizes (not capacities), so that the estimate depends on the state only, not on how the
+  // model got there.
+  const Impl& m = *impl_;
+  auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
+  std::size_t b = sizeof(Impl) + m.tria.memory_consumption() + m.dof_handler.memory_consumption() +
+                  m.constraints.memory_consumption() + m.sparsity.memory_consumption() +
+                  m.K_full.memory_consumption() + m.K_cond.memory_consumption();
+  // The LDL^T factor: values and row indices per non-zero, the column starts, the
+  // permutation and the diagonal.
+  const std::size_t n = static_cast<std::size_t>(m.solution.size());
+  const std::size_t nnz_l =
+      m.dirty ? 0 : static_cast<std::size_t>(m.ldlt.matrixL().nestedExpression().nonZeros());
+  b += nnz_l * (sizeof(double) + sizeof(int)) + n * (3 * sizeof(int) + 2 * sizeof(double));
+  for (const d2::Vector<double>* v :
+       {&m.f_inhom, &m.rhs_full, &m.rhs, &m.u, &m.f_body[0], &m.f_body[1], &m.f_body[2]})
+    b += v->size() * sizeof(double);
+  for (const auto& e : m.condense_lines)
+    b += sizeof(e) + bytes(e.entries);
+  b += bytes(m.nodes) + bytes(m.cells) + bytes(m.cell_nodes) + bytes(m.cell_it) +
+       bytes(m.cell_centroid) + bytes(m.cell_area) + bytes(m.cell_reach) + bytes(m.cell_quad) +
+       bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) + bytes(m.node_enriched) +
+       bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) + bytes(m.results) +
+       bytes(m.prescribed) + bytes(m.reactions.nodal);
+  for (const auto& nc : m.node_cells)
+    b += sizeof(nc) + bytes(nc);
+  for (const CellCrack& cc : m.crack_cells)
+    b += sizeof(cc) + bytes(cc.quad) + bytes(cc.quad_H);
+  for (const auto& S : m.cell_S)
+    b += sizeof(S) + bytes(S);
+  return b;
+}
 const std::vector<ElementResult>& XfemModel::elements() const
 {
   return impl_->results;

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 namespace rubble::fem
 {
@@ -29,12 +30,25 @@ struct XfemSolver::Cache
     MaterialDef material;
     double thickness = 0.0;
     std::unique_ptr<XfemModel> model;
+    // The budget's least-recently-used list (guarded by `lru_mutex`): a slot whose model is
+    // being analysed is not in it (`in_use`), so it is never evicted.
+    std::size_t bytes = 0; ///< model->memory_bytes() when it was last released
+    Slot* newer = nullptr;
+    Slot* older = nullptr;
+    bool linked = false;
+    bool in_use = false;
   };
   struct Chunk
   {
     std::array<Slot, kChunkSize> slots;
   };
   std::array<std::atomic<Chunk*>, kMaxChunks> chunks{};
+
+  std::size_t budget = 0; ///< bytes, 0 = unlimited
+  std::mutex lru_mutex;
+  Slot* newest = nullptr;
+  Slot* oldest = nullptr;
+  CacheStats stats; ///< guarded by lru_mutex
 
   ~Cache()
   {
@@ -70,6 +84,73 @@ struct XfemSolver::Cache
       return nullptr;
     const Slot& s = chunk->slots[id.index % kChunkSize];
     return s.model && s.id == id ? &s : nullptr;
+  }
+
+  // --- LRU list (callers hold lru_mutex) ---
+  void unlink(Slot* s)
+  {
+    if (!s->linked)
+      return;
+    (s->newer ? s->newer->older : newest) = s->older;
+    (s->older ? s->older->newer : oldest) = s->newer;
+    s->newer = s->older = nullptr;
+    s->linked = false;
+  }
+  void link_newest(Slot* s)
+  {
+    s->older = newest;
+    s->newer = nullptr;
+    (newest ? newest->newer : oldest) = s;
+    newest = s;
+    s->linked = true;
+  }
+  /// Drops the slot's model from the accounting; the model itself goes to `dropped`, to be
+  /// destroyed outside the lock.
+  void drop(Slot* s, std::vector<std::unique_ptr<XfemModel>>& dropped)
+  {
+    unlink(s);
+    stats.bytes -= s->bytes;
+    s->bytes = 0;
+    if (s->model)
+    {
+      --stats.models;
+      dropped.push_back(std::move(s->model));
+    }
+  }
+
+  /// Takes the slot out of the LRU list for an analysis.
+  void acquire(Slot* s)
+  {
+    std::lock_guard<std::mutex> lock(lru_mutex);
+    unlink(s);
+    s->in_use = true;
+  }
+
+  /// Puts the slot back as the most recently used, with its model's current size, and trims
+  /// the others, least recently used first, to the budget. The slot itself is kept even if
+  /// it alone exceeds the budget (its caller may still read it: XfemSolver::model).
+  void release(Slot* s, bool built)
+  {
+    std::vector<std::unique_ptr<XfemModel>> dropped;
+    const std::size_t now = s->model ? s->model->memory_bytes() : 0;
+    {
+      std::lock_guard<std::mutex> lock(lru_mutex);
+      s->in_use = false;
+      stats.builds += built ? 1 : 0;
+      if (built)
+        ++stats.models;
+      stats.bytes = stats.bytes - s->bytes + now;
+      s->bytes = now;
+      if (s->model)
+        link_newest(s);
+      stats.peak_bytes = std::max(stats.peak_bytes, stats.bytes);
+      while (budget > 0 && stats.bytes > budget && oldest && oldest != s)
+      {
+        drop(oldest, dropped);
+        ++stats.evictions;
+      }
+    }
+    // `dropped` is destroyed here, outside the lock.
   }
 };
 
@@ -151,6 +232,16 @@ XfemSolver::XfemSolver(const CrackDef& def, const XfemOptions& options)
 {
   require(def.target_elements >= 4, "crack.target_elements must be at least 4",
           "the paper uses about 120 elements per particle", "XfemSolver");
+  require(def.cache_mb >= 0, "crack.cache_mb must not be negative", "0 means unlimited",
+          "XfemSolver");
+  cache_->budget = static_cast<std::size_t>(def.cache_mb) << 20;
+  cache_->stats.budget_bytes = cache_->budget;
+}
+
+XfemSolver::CacheStats XfemSolver::cache_stats() const
+{
+  std::lock_guard<std::mutex> lock(cache_->lru_mutex);
+  return cache_->stats;
 }
 
 XfemSolver::~XfemSolver() = default;
@@ -164,8 +255,12 @@ void XfemSolver::forget(ParticleId id)
   if (!chunk)
     return;
   Cache::Slot& s = chunk->slots[id.index % Cache::kChunkSize];
-  if (s.id == id)
-    s.model.reset();
+  std::vector<std::unique_ptr<XfemModel>> dropped;
+  {
+    std::lock_guard<std::mutex> lock(cache_->lru_mutex);
+    if (s.id == id && !s.in_use)
+      cache_->drop(&s, dropped);
+  }
 }
 
 const XfemModel* XfemSolver::model(ParticleId id) const
@@ -184,22 +279,48 @@ XfemAnalysisDetail XfemSolver::analyse_detailed(const CrackAnalysisInput& input)
   return run(input, true);
 }
 
-XfemModel* XfemSolver::model_for(const CrackAnalysisInput& input, std::unique_ptr<XfemModel>& local)
+struct XfemSolver::Lease
 {
-  // The particle's model: cached per id, rebuilt when its shape or material changed.
+  Cache* cache = nullptr;
+  Cache::Slot* slot = nullptr;
+  bool built = false;
+  std::unique_ptr<XfemModel> local;
+  Lease() = default;
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+  ~Lease()
+  {
+    if (slot)
+      cache->release(slot, built);
+  }
+};
+
+XfemModel* XfemSolver::model_for(const CrackAnalysisInput& input, Lease& lease)
+{
+  // The particle's model: cached per id, rebuilt when its shape or material changed, or when
+  // the budget evicted it.
   Cache::Slot* slot = input.id.valid() ? cache_->slot(input.id.index) : nullptr;
   if (!slot)
   {
-    local =
+    lease.local =
         std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness, def_, options_);
-    return local.get();
+    return lease.local.get();
   }
+  cache_->acquire(slot);
+  lease.cache = cache_.get();
+  lease.slot = slot;
   if (!slot->model || slot->id != input.id || slot->vertices != input.shape->vertices() ||
       !same_material(slot->material, *input.material) || slot->thickness != input.thickness)
   {
-    slot->model.reset();
+    if (slot->model)
+    {
+      std::vector<std::unique_ptr<XfemModel>> dropped;
+      std::lock_guard<std::mutex> lock(cache_->lru_mutex);
+      cache_->drop(slot, dropped); // the old model; the new one is counted at release
+    }
     slot->model =
         std::make_unique<XfemModel>(*input.shape, *input.material, input.thickness, def_, options_);
+    lease.built = true;
     slot->id = input.id;
     slot->vertices = input.shape->vertices();
     slot->material = *input.material;
@@ -212,8 +333,8 @@ CrackFields XfemSolver::fields(const CrackAnalysisInput& input, const std::vecto
 {
   require(input.shape && input.material && input.history,
           "crack analysis input needs a shape, a material and a history", "", "XfemSolver::fields");
-  std::unique_ptr<XfemModel> local;
-  XfemModel* model = model_for(input, local);
+  Lease lease;
+  XfemModel* model = model_for(input, lease);
   model->set_crack(input.history->path);
   model->solve(input.loads);
   return collect_fields(*model, probes);
@@ -230,8 +351,8 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   if (input.loads.size() < 2)
     return detail;
 
-  std::unique_ptr<XfemModel> local;
-  XfemModel* model = model_for(input, local);
+  Lease lease; // returns the model to the cache (and trims it) when the analysis ends
+  XfemModel* model = model_for(input, lease);
 
   const HoekBrown& hb = model->hoek_brown();
   std::vector<Vec2> path = input.history->path;

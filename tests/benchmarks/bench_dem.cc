@@ -3,6 +3,8 @@
 // scene on the polygon engine and on Box2D (which substitutes inelastic contacts for the
 // damping and takes the same time step).
 //   build/tests/benchmarks/bench_dem --benchmark_out=bench_dem.json
+// BM_DensePile1194_2Threads steps the polygon engine on two threads (set_threads); its
+// rates are per wall-clock second (UseRealTime).
 // Reports DEM steps per second, particle-steps per second (items_per_second) and wall time
 // per simulated second.
 #include "rubble/dem/box2d_engine.h"
@@ -17,13 +19,14 @@ using namespace rubble;
 namespace
 {
 template <class Engine, class EngineDef>
-std::unique_ptr<DemEngine> dense_pile(int n_particles, int settle_steps)
+std::unique_ptr<DemEngine> dense_pile(int n_particles, int settle_steps, int threads = 1)
 {
   EngineDef def;
   def.effects.gravity = GravityDef{};
   def.effects.friction = FrictionDef{0.5};
   def.effects.local_damping = LocalDampingDef{0.7};
   std::unique_ptr<DemEngine> engine = std::make_unique<Engine>(def);
+  engine->set_threads(threads); // the polygon engine's results do not depend on it
   Random random(2026);
   const auto types = make_shape_types(ShapeDef{}, random);
   const auto d = sample_diameters({{0.035, 0.0}, {0.045, 0.4}, {0.057, 1.0}}, n_particles, random);
@@ -70,6 +73,15 @@ static void BM_DensePile1194(benchmark::State& state)
   run_pile(state, *engine);
 }
 BENCHMARK(BM_DensePile1194)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// The same pile (bit for bit the same trajectory) stepped on two threads.
+static void BM_DensePile1194_2Threads(benchmark::State& state)
+{
+  static std::unique_ptr<DemEngine> engine =
+      dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(1194, 20000, 2);
+  run_pile(state, *engine);
+}
+BENCHMARK(BM_DensePile1194_2Threads)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 
 static void BM_DensePile1194_Box2d(benchmark::State& state)
 {

@@ -2,13 +2,20 @@
 // XFEM solver): grains really break, area is conserved, and nothing becomes non-finite.
 #include "rubble/dem/register.h"
 #include "rubble/fem/register.h"
+#include "rubble/fem/xfem_solver.h"
+#include "rubble/io/result_writer.h"
 #include "rubble/io/scene_reader.h"
+#include "rubble/io/staged_output.h"
 #include "rubble/simulation.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 using namespace rubble;
 
@@ -146,4 +153,177 @@ TEST(BreakageRun, OneAndTwoThreadsGiveIdenticalRuns)
   ASSERT_EQ(one.final_shapes.size(), two.final_shapes.size());
   for (std::size_t k = 0; k < one.final_shapes.size(); ++k)
     ASSERT_EQ(one.final_shapes[k].vertices(), two.final_shapes[k].vertices()) << "particle " << k;
+}
+
+namespace
+{
+/// summary.json of `report`, without what measures the machine rather than the run (wall
+/// times, peak memory) and the cache budget itself.
+nlohmann::json summary_without_timing(const SceneDef& scene, const RunReport& report,
+                                      const std::string& name)
+{
+  const std::string dir = (std::filesystem::temp_directory_path() /
+                           ("rubble_cache_" + name + "_" + std::to_string(::getpid())))
+                              .string();
+  std::filesystem::remove_all(dir);
+  nlohmann::json j;
+  {
+    io::StagedOutput out(dir, {}, true);
+    io::write_results(scene, report, {}, out);
+    std::ifstream f(out.path("summary.json"));
+    j = nlohmann::json::parse(f);
+  }
+  std::filesystem::remove_all(dir);
+  // Recursively drop the keys that measure time or memory, or name the budget.
+  auto strip = [](auto& self, nlohmann::json& v) -> void
+  {
+    if (v.is_object())
+    {
+      for (auto it = v.begin(); it != v.end();)
+      {
+        const std::string& k = it.key();
+        if (k.find("wall") != std::string::npos || k.find("peak_rss") != std::string::npos ||
+            k.find("cache_mb") != std::string::npos)
+          it = v.erase(it);
+        else
+          self(self, *it++);
+      }
+    }
+    else if (v.is_array())
+      for (auto& e : v)
+        self(self, e);
+  };
+  strip(strip, j);
+  return j;
+}
+} // namespace
+
+TEST(BreakageRun, ATinyCacheBudgetOnTwoThreadsGivesTheSameRunAsNoBudgetOnOne)
+{
+  // crack.cache_mb = 1 holds two or three particle models of the ~120 analysed each round:
+  // nearly every analysis rebuilds its model (and the threads evict in whatever order they
+  // finish). A model is a function of the particle, its crack and the loads, so the run is
+  // the same bit for bit as with an unlimited cache: the same summary.json (wall times and
+  // peak memory aside), the same curves and the same final polygons.
+  SceneDef unlimited = reduced_breakage_scene();
+  unlimited.crack.cache_mb = 0;
+  SceneDef tiny = unlimited;
+  tiny.crack.cache_mb = 1;
+  const BackendRegistry registry = builtin_backends();
+  const RunReport a = Simulation(unlimited, registry, 1).run();
+  const RunReport b = Simulation(tiny, registry, 2).run();
+
+  ASSERT_GT(a.breakage.broken, 0) << "the comparison needs breakage to happen";
+  EXPECT_EQ(a.breakage.broken, b.breakage.broken);
+  EXPECT_EQ(a.breakage.growth_steps, b.breakage.growth_steps);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  for (std::size_t k = 0; k < a.samples.size(); ++k)
+    ASSERT_EQ(a.samples[k].sigma_1, b.samples[k].sigma_1) << "sample " << k;
+  ASSERT_EQ(a.final_shapes.size(), b.final_shapes.size());
+  for (std::size_t k = 0; k < a.final_shapes.size(); ++k)
+    ASSERT_EQ(a.final_shapes[k].vertices(), b.final_shapes[k].vertices()) << "particle " << k;
+  EXPECT_EQ(summary_without_timing(unlimited, a, "unlimited"),
+            summary_without_timing(tiny, b, "tiny"));
+}
+
+namespace
+{
+/// An octagon of `size` (m) turned by `turn` (rad), with two balanced pairs of compressive
+/// loads of `force` (N) through its centroid, for the cache tests.
+struct LoadedParticle
+{
+  ConvexPolygon shape;
+  std::vector<PointLoad> loads;
+  CrackHistory history;
+
+  static ConvexPolygon octagon(double size, double turn)
+  {
+    std::vector<Vec2> v;
+    for (int i = 0; i < 8; ++i)
+    {
+      const double a = turn + 2.0 * M_PI * i / 8;
+      v.emplace_back(size * std::cos(a) * 1.2, size * std::sin(a) / 1.2);
+    }
+    return ConvexPolygon(v).centred();
+  }
+
+  LoadedParticle(double size, double turn, double force) : shape(octagon(size, turn))
+  {
+    const auto& w = shape.vertices();
+    const Vec2 p = 0.5 * (w[0] + w[1]), q = 0.5 * (w[2] + w[3]);
+    loads = {{p, -force * p.normalized()},
+             {-p, force * p.normalized()},
+             {q, -0.5 * force * q.normalized()},
+             {-q, 0.5 * force * q.normalized()}};
+  }
+};
+} // namespace
+
+TEST(XfemCache, TheBudgetIsRespectedAndEvictedModelsGiveTheSameResults)
+{
+  // 16 particles, analysed in 3 rounds with loads growing so that some crack, by a solver
+  // with no budget and one with 1 MB (a few models). After every analysis the budgeted cache
+  // holds at most its budget, or only the model just used (which is kept for
+  // XfemSolver::model even when it alone is larger); the results agree bit for bit.
+  CrackDef def;
+  def.cache_mb = 0;
+  fem::XfemSolver unlimited(def);
+  def.cache_mb = 1;
+  fem::XfemSolver budgeted(def);
+  const std::size_t budget = std::size_t{1} << 20;
+  ASSERT_EQ(budgeted.cache_stats().budget_bytes, budget);
+  ASSERT_EQ(unlimited.cache_stats().budget_bytes, 0u);
+
+  MaterialDef rock;
+  rock.ucs = 30e6;
+  std::vector<LoadedParticle> particles;
+  for (int k = 0; k < 16; ++k)
+    particles.emplace_back(0.02 + 0.001 * k, 0.3 * k, 0.0);
+  std::size_t largest = 0;
+  int cracked = 0;
+  for (int round = 0; round < 3; ++round)
+    for (std::size_t k = 0; k < particles.size(); ++k)
+    {
+      LoadedParticle& p = particles[k];
+      const LoadedParticle scaled(0.02 + 0.001 * static_cast<double>(k),
+                                  0.3 * static_cast<double>(k), 2e4 * (1.0 + round));
+      CrackAnalysisInput in;
+      in.id = {static_cast<std::uint32_t>(k), 0};
+      in.shape = &p.shape;
+      in.material = &rock;
+      in.history = &p.history;
+      in.loads = scaled.loads;
+      const CrackResult ra = unlimited.analyse(in);
+      const CrackResult rb = budgeted.analyse(in);
+      ASSERT_EQ(ra.outcome, rb.outcome) << "particle " << k << ", round " << round;
+      ASSERT_EQ(ra.history.path, rb.history.path) << "particle " << k << ", round " << round;
+      ASSERT_EQ(ra.n_solves, rb.n_solves);
+      ASSERT_EQ(ra.n_growth_steps, rb.n_growth_steps);
+      ASSERT_NE(budgeted.model(in.id), nullptr) << "the model just used is kept";
+      largest = std::max(largest, budgeted.model(in.id)->memory_bytes());
+      const auto s = budgeted.cache_stats();
+      EXPECT_TRUE(s.bytes <= budget || s.models == 1)
+          << s.bytes << " bytes in " << s.models << " models";
+      cracked += ra.outcome != CrackOutcome::no_crack;
+      if (ra.outcome == CrackOutcome::stopped)
+        p.history = ra.history;
+    }
+  ASSERT_GT(cracked, 0) << "the comparison needs some cracks";
+  const auto s = budgeted.cache_stats();
+  EXPECT_LE(s.peak_bytes, budget + largest);
+  EXPECT_GT(s.evictions, 0u);
+  EXPECT_GT(s.builds, particles.size()) << "evicted models are rebuilt";
+  const auto u = unlimited.cache_stats();
+  EXPECT_EQ(u.evictions, 0u);
+  EXPECT_EQ(u.models, particles.size());
+  // A 120-cell model: tens of kB to a few MB (measured as 0.4-0.5 MB of RSS per particle).
+  EXPECT_GT(largest, 20'000u);
+  EXPECT_LT(largest, 5'000'000u);
+  // forget() frees a model and its bytes.
+  const std::size_t before = u.bytes;
+  const std::size_t one = unlimited.model({0, 0})->memory_bytes();
+  unlimited.forget({0, 0});
+  EXPECT_EQ(unlimited.model({0, 0}), nullptr);
+  EXPECT_EQ(unlimited.cache_stats().bytes, before - one);
+  EXPECT_EQ(unlimited.cache_stats().models, particles.size() - 1);
 }

@@ -8,8 +8,10 @@
 #include "rubble/geometry/particle_generator.h"
 #include "rubble/geometry/split.h"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <memory>
 
 using namespace rubble;
 using rubble::dem::PolygonEngine;
@@ -380,4 +382,103 @@ TEST(PolygonEngine, BreakageConservesMomentumAndKineticEnergy)
   }
   EXPECT_NEAR((momentum - parent.area() * Vec2(0.7, -0.4)).norm(), 0.0,
               kConservation * parent.area());
+}
+
+namespace
+{
+/// 500 grains of the paper's grading falling into a box under gravity, with friction and
+/// local damping: after a few hundred steps most of them are in contact.
+std::unique_ptr<PolygonEngine> falling_pile(int threads)
+{
+  PolygonEngineDef def = plain();
+  def.effects.gravity = GravityDef{};
+  def.effects.friction = FrictionDef{0.5};
+  def.effects.local_damping = LocalDampingDef{0.7};
+  auto engine = std::make_unique<PolygonEngine>(def);
+  engine->set_threads(threads);
+  Random random(2026);
+  const auto types = make_shape_types(ShapeDef{}, random);
+  const auto d = sample_diameters({{0.035, 0.0}, {0.045, 0.4}, {0.057, 1.0}}, 500, random);
+  PlacementDef place;
+  place.solid_fraction = 0.6;
+  const Assembly a = generate_assembly(types, d, place, random);
+  const double r = 0.5 * a.region_diameter;
+  auto wall = [&](double x0, double y0, double x1, double y1)
+  {
+    engine->add_particle(
+        {ConvexPolygon({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}), 0, {0, 0}, 0, true});
+  };
+  wall(-r - 0.2, -r - 0.2, r + 0.2, -r); // floor
+  wall(-r - 0.2, -r, -r, 3 * r);         // left
+  wall(r, -r, r + 0.2, 3 * r);           // right
+  for (const ConvexPolygon& p : a.particles)
+    engine->add_particle({p, 0, {0, 0}, 0});
+  return engine;
+}
+} // namespace
+
+TEST(PolygonEngine, OneTwoAndThreeThreadsGiveBitIdenticalTrajectories)
+{
+  // The threads split the pairs and the particles into ranges; the contacts are joined in
+  // pair order and the forces summed per particle in that order, so every floating-point
+  // operation is the same whatever the number of threads: the trajectories agree bit for
+  // bit. 2,000 steps of a 500-grain pile in 20 chunks, so that many Verlet rebuilds and
+  // friction springs carried across steps are exercised.
+  std::vector<std::unique_ptr<PolygonEngine>> engines;
+  for (int threads : {1, 2, 3})
+    engines.push_back(falling_pile(threads));
+  ASSERT_EQ(engines[1]->threads(), 2);
+  std::size_t most_contacts = 0;
+  for (int chunk = 0; chunk < 20; ++chunk)
+  {
+    std::vector<std::vector<ParticleState>> states(engines.size());
+    for (std::size_t e = 0; e < engines.size(); ++e)
+    {
+      engines[e]->step(100);
+      engines[e]->particle_states(states[e]);
+    }
+    most_contacts = std::max(most_contacts, engines[0]->diagnostics().n_contacts);
+    for (std::size_t e = 1; e < engines.size(); ++e)
+    {
+      ASSERT_EQ(states[0].size(), states[e].size());
+      for (std::size_t k = 0; k < states[0].size(); ++k)
+      {
+        const ParticleState &a = states[0][k], &b = states[e][k];
+        ASSERT_EQ(a.position.x(), b.position.x())
+            << "particle " << k << ", step " << 100 * (chunk + 1);
+        ASSERT_EQ(a.position.y(), b.position.y()) << "particle " << k;
+        ASSERT_EQ(a.angle, b.angle) << "particle " << k;
+        ASSERT_EQ(a.velocity.x(), b.velocity.x()) << "particle " << k;
+        ASSERT_EQ(a.velocity.y(), b.velocity.y()) << "particle " << k;
+        ASSERT_EQ(a.angular_velocity, b.angular_velocity) << "particle " << k;
+      }
+      EXPECT_EQ(engines[0]->diagnostics().n_contacts, engines[e]->diagnostics().n_contacts);
+    }
+  }
+  // The comparison means something only if the grains touch: at least one contact per two
+  // grains at some point (a settled pile has about two per grain).
+  EXPECT_GT(most_contacts, 250u);
+}
+
+TEST(PolygonEngine, SetThreadsKeepsTheStateAndCanGoBackToOne)
+{
+  // Switching the number of threads mid-run changes nothing in the trajectory.
+  auto a = falling_pile(1), b = falling_pile(2);
+  a->step(300);
+  b->step(100);
+  b->set_threads(1);
+  b->step(100);
+  b->set_threads(0); // every core
+  EXPECT_GE(b->threads(), 1);
+  b->step(100);
+  std::vector<ParticleState> sa, sb;
+  a->particle_states(sa);
+  b->particle_states(sb);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (std::size_t k = 0; k < sa.size(); ++k)
+  {
+    ASSERT_EQ(sa[k].position.x(), sb[k].position.x()) << "particle " << k;
+    ASSERT_EQ(sa[k].position.y(), sb[k].position.y()) << "particle " << k;
+    ASSERT_EQ(sa[k].angle, sb[k].angle) << "particle " << k;
+  }
 }

@@ -179,6 +179,9 @@ public:
   /// one sentence each ("effects.local_damping: ..."), for summary.json. An engine refuses
   /// (rubble::Error) what it has no substitute for. Empty: everything is as declared.
   virtual std::vector<std::string> substitutions() const { return {}; }
+  /// Worker threads for stepping (<= 0: every core). Results must not depend on it.
+  /// Default: the engine steps on one thread.
+  virtual void set_threads(int /*n*/) {}
 };
 
 } // namespace rubble

@@ -178,6 +178,11 @@ struct CrackDef
   PlaneModel plane = PlaneModel::stress;
   CrackGrowth growth = CrackGrowth::critical_distance;
   SecondFailure second_failure = SecondFailure::ignore; ///< critical_distance only
+  /// MB: memory budget of the per-particle model cache (XfemSolver); 0 = unlimited. Least
+  /// recently used models beyond it are dropped and rebuilt on demand (results unchanged).
+  /// Reason for 2048: a model takes ~0.45 MB, so 20,000 grains need ~9 GB uncached, and
+  /// 2 GB keeps a 20,000-grain run under 4 GB in all.
+  int cache_mb = 2048;
 };
 
 struct GravityDef

@@ -5,6 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 
 namespace rubble::dem
 {
@@ -36,6 +39,18 @@ constexpr double kVerletSkinFraction = 0.1;
 /// against time).
 constexpr double kMaxTimeStepSafety = 0.5;
 
+/// Particles per thread below which a step's loops run on one thread. Reason: waking a
+/// worker costs some microseconds; the work of 64 particles (their contacts and
+/// integration) about as much as 32. The results do not depend on it (set_threads).
+constexpr std::size_t kMinParticlesPerThread = 32;
+
+/// [begin, end) of part t of T of n items: contiguous, in order, sizes differing by one.
+inline std::pair<std::size_t, std::size_t> part(std::size_t n, int t, int T)
+{
+  return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T),
+          n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(T)};
+}
+
 inline std::uint64_t pair_key(std::uint32_t i, std::uint32_t j)
 {
   return (static_cast<std::uint64_t>(i) << 32) | j;
@@ -49,6 +64,86 @@ inline double sign(double x)
   return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0);
 }
 } // namespace
+
+/// A persistent pool: run(f) calls f(t) for t = 0 .. size() - 1, t = 0 on the calling
+/// thread, and returns when all are done. No allocation per run (the task is a function
+/// pointer and a context), so that stepping stays allocation-free.
+class PolygonEngine::WorkerPool
+{
+public:
+  explicit WorkerPool(int n) : n_(n)
+  {
+    for (int t = 1; t < n; ++t)
+      workers_.emplace_back([this, t] { loop(t); });
+  }
+  ~WorkerPool()
+  {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+      ++generation_;
+    }
+    wake_.notify_all();
+    for (std::thread& w : workers_)
+      w.join();
+  }
+  int size() const { return n_; }
+
+  template <class F>
+  void run(F& f)
+  {
+    if (n_ == 1)
+    {
+      f(0);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      task_ = [](void* c, int t) { (*static_cast<F*>(c))(t); };
+      context_ = &f;
+      pending_ = n_ - 1;
+      ++generation_;
+    }
+    wake_.notify_all();
+    f(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+private:
+  void loop(int t)
+  {
+    std::uint64_t seen = 0;
+    for (;;)
+    {
+      void (*task)(void*, int);
+      void* context;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_)
+          return;
+        task = task_;
+        context = context_;
+      }
+      task(context, t);
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (--pending_ == 0)
+        done_.notify_one();
+    }
+  }
+
+  int n_;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::uint64_t generation_ = 0;
+  int pending_ = 0;
+  bool stop_ = false;
+  void (*task_)(void*, int) = nullptr;
+  void* context_ = nullptr;
+};
 
 PolygonEngineDef PolygonEngineDef::from_scene(const SceneDef& scene)
 {
@@ -71,6 +166,21 @@ PolygonEngine::PolygonEngine(const PolygonEngineDef& def) : def_(def)
   require(!def_.materials.empty(), "no material is defined", "add a [[material]]", kWhere);
   if (def_.effects.friction)
     set_friction_coefficient(def_.effects.friction->coefficient);
+}
+
+PolygonEngine::~PolygonEngine() = default;
+
+void PolygonEngine::set_threads(int n)
+{
+  if (n <= 0)
+    n = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  if (n == threads_ && (n == 1 || pool_))
+    return;
+  pool_.reset();
+  threads_ = n;
+  if (n > 1)
+    pool_ = std::make_unique<WorkerPool>(n);
+  scratch_.resize(static_cast<std::size_t>(n));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -294,24 +404,36 @@ void PolygonEngine::step(int n_cycles)
 
 void PolygonEngine::update_world_geometry()
 {
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  auto range = [this](std::uint32_t first, std::uint32_t last)
   {
-    if (!alive_[i])
-      continue;
-    const double c = std::cos(angle_[i]), s = std::sin(angle_[i]);
-    const Vec2 x = position_[i];
-    Box2 b{Vec2::Constant(1e300), Vec2::Constant(-1e300)};
-    const std::uint32_t begin = vertex_begin_[i], end = begin + vertex_count_[i];
-    for (std::uint32_t v = begin; v < end; ++v)
+    for (std::uint32_t i = first; i < last; ++i)
     {
-      const Vec2& p = local_vertices_[v];
-      const Vec2 w(c * p.x() - s * p.y() + x.x(), s * p.x() + c * p.y() + x.y());
-      world_vertices_[v] = w;
-      b.lower = b.lower.cwiseMin(w);
-      b.upper = b.upper.cwiseMax(w);
+      if (!alive_[i])
+        continue;
+      const double c = std::cos(angle_[i]), s = std::sin(angle_[i]);
+      const Vec2 x = position_[i];
+      Box2 b{Vec2::Constant(1e300), Vec2::Constant(-1e300)};
+      const std::uint32_t begin = vertex_begin_[i], end = begin + vertex_count_[i];
+      for (std::uint32_t v = begin; v < end; ++v)
+      {
+        const Vec2& p = local_vertices_[v];
+        const Vec2 w(c * p.x() - s * p.y() + x.x(), s * p.x() + c * p.y() + x.y());
+        world_vertices_[v] = w;
+        b.lower = b.lower.cwiseMin(w);
+        b.upper = b.upper.cwiseMax(w);
+      }
+      box_[i] = b;
     }
-    box_[i] = b;
-  }
+  };
+  const std::size_t n = alive_.size();
+  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+    return range(0, static_cast<std::uint32_t>(n));
+  auto task = [&](int t)
+  {
+    const auto [a, b] = part(n, t, threads_);
+    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
+  };
+  pool_->run(task);
 }
 
 PolygonView PolygonEngine::world_view(std::uint32_t i) const
@@ -452,57 +574,52 @@ void PolygonEngine::find_candidate_pairs()
   std::sort(pairs_.begin(), pairs_.end());
 }
 
-void PolygonEngine::compute_contact_forces()
+void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
+                                      Overlap& overlap) const
 {
   const double kn = def_.dem.normal_stiffness, kt = def_.dem.tangential_stiffness;
   const bool viscous = def_.effects.viscous_damping.has_value();
   const double zeta = viscous ? def_.effects.viscous_damping->ratio : 0.0;
   const bool tangential = friction_ > 0.0 && kt > 0.0;
 
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
-  {
-    force_[i].setZero();
-    torque_[i] = 0.0;
-  }
-  if (def_.effects.gravity)
-    for (std::uint32_t i = 0; i < alive_.size(); ++i)
-      if (alive_[i] && !fixed_[i])
-        force_[i] = mass_[i] * def_.effects.gravity->acceleration;
-
-  previous_.swap(contacts_);
-  contacts_.clear();
+  // previous_ is sorted by key, as pairs_ is: the merge starts at the range's first pair.
   std::size_t p = 0;
-  for (const std::uint64_t key : pairs_)
+  if (begin < end && begin > 0)
+    p = static_cast<std::size_t>(std::lower_bound(previous_.begin(), previous_.end(), pairs_[begin],
+                                                  [](const Contact& c, std::uint64_t key)
+                                                  { return c.key < key; }) -
+                                 previous_.begin());
+  for (std::size_t k = begin; k < end; ++k)
   {
+    const std::uint64_t key = pairs_[k];
     const std::uint32_t i = static_cast<std::uint32_t>(key >> 32);
     const std::uint32_t j = static_cast<std::uint32_t>(key & 0xffffffffu);
     if (!box_[i].overlaps(box_[j]))
       continue;
-    intersect(world_view(i), world_view(j), overlap_);
-    if (!overlap_.overlapping())
+    intersect(world_view(i), world_view(j), overlap);
+    if (!overlap.overlapping())
       continue;
-
     Contact c;
     c.key = key;
     double depth;
-    if (overlap_.has_chord)
+    if (overlap.has_chord)
     {
-      const Vec2 chord = overlap_.chord_b - overlap_.chord_a;
+      const Vec2 chord = overlap.chord_b - overlap.chord_a;
       const double length = chord.norm();
       c.normal = perp(chord) / length;
       c.length = length;
-      depth = overlap_.area / length;
+      depth = overlap.area / length;
     }
     else
     {
       const Vec2 d = position_[j] - position_[i];
       c.normal = d.norm() > 0.0 ? Vec2(d / d.norm()) : Vec2(0.0, 1.0);
-      depth = std::sqrt(overlap_.area);
+      depth = std::sqrt(overlap.area);
     }
     if (c.normal.dot(position_[j] - position_[i]) < 0.0)
       c.normal = -c.normal;
-    c.point = overlap_.centroid;
-    c.area = overlap_.area;
+    c.point = overlap.centroid;
+    c.area = overlap.area;
 
     const Vec2 ri = c.point - position_[i], rj = c.point - position_[j];
     const Vec2 v_rel = (velocity_[j] + angular_velocity_[j] * perp(rj)) -
@@ -539,13 +656,56 @@ void PolygonEngine::compute_contact_forces()
       c.tangential_force = ft;
     }
 
-    const Vec2 f = fn * c.normal + c.tangential_force; // on j
+    c.touching = true;
+    out.push_back(c);
+  }
+}
+
+void PolygonEngine::compute_contact_forces()
+{
+  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  {
+    force_[i].setZero();
+    torque_[i] = 0.0;
+  }
+  if (def_.effects.gravity)
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && !fixed_[i])
+        force_[i] = mass_[i] * def_.effects.gravity->acceleration;
+
+  previous_.swap(contacts_);
+  contacts_.clear();
+  const std::size_t n = pairs_.size();
+  if (!pool_ || alive_.size() < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+    contacts_of_range(0, n, contacts_, overlap_);
+  else
+  {
+    // Each thread its contiguous range of the sorted pairs; the ranges joined in order give
+    // the same list as one thread.
+    auto task = [&](int t)
+    {
+      const auto [a, b] = part(n, t, threads_);
+      ThreadScratch& sc = scratch_[static_cast<std::size_t>(t)];
+      sc.contacts.clear();
+      contacts_of_range(a, b, sc.contacts, sc.overlap);
+    };
+    pool_->run(task);
+    for (const ThreadScratch& sc : scratch_)
+      contacts_.insert(contacts_.end(), sc.contacts.begin(), sc.contacts.end());
+  }
+
+  // The forces, summed per particle in the order of the sorted pairs whatever the threads
+  // (floating-point addition is not associative: this fixes the rounding).
+  for (const Contact& c : contacts_)
+  {
+    const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
+    const std::uint32_t j = static_cast<std::uint32_t>(c.key & 0xffffffffu);
+    const Vec2 ri = c.point - position_[i], rj = c.point - position_[j];
+    const Vec2 f = c.normal_force * c.normal + c.tangential_force; // on j
     force_[j] += f;
     force_[i] -= f;
     torque_[j] += cross(rj, f);
     torque_[i] -= cross(ri, f);
-    c.touching = true;
-    contacts_.push_back(c);
   }
 }
 
@@ -553,45 +713,57 @@ void PolygonEngine::integrate()
 {
   const double alpha = def_.effects.local_damping ? def_.effects.local_damping->coefficient : 0.0;
   const double dt = dt_;
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
+  auto range = [&](std::uint32_t first, std::uint32_t last)
   {
-    if (!alive_[i])
-      continue;
-    if (!fixed_[i])
+    for (std::uint32_t i = first; i < last; ++i)
     {
-      Vec2 f = force_[i];
-      double t = torque_[i];
-      // The ring carries a boundary particle's whole load: its velocity is prescribed.
-      if (on_ring_[i])
-        f.setZero();
-      if (alpha > 0.0)
+      if (!alive_[i])
+        continue;
+      if (!fixed_[i])
       {
-        // Cundall's local damping: oppose the motion with a fraction of the force that
-        // drives it. Along the velocity (not per x/y component), so that results do not
-        // depend on the orientation of the axes; and a fraction of the force's component
-        // along the velocity, never of its whole magnitude, so that damping never reverses
-        // the motion (which would make it jitter instead of coming to rest).
-        const double speed = velocity_[i].norm();
-        if (speed > 0.0)
+        Vec2 f = force_[i];
+        double t = torque_[i];
+        // The ring carries a boundary particle's whole load: its velocity is prescribed.
+        if (on_ring_[i])
+          f.setZero();
+        if (alpha > 0.0)
         {
-          const Vec2 dir = velocity_[i] / speed;
-          f -= alpha * std::abs(f.dot(dir)) * dir;
+          // Cundall's local damping: oppose the motion with a fraction of the force that
+          // drives it. Along the velocity (not per x/y component), so that results do not
+          // depend on the orientation of the axes; and a fraction of the force's component
+          // along the velocity, never of its whole magnitude, so that damping never reverses
+          // the motion (which would make it jitter instead of coming to rest).
+          const double speed = velocity_[i].norm();
+          if (speed > 0.0)
+          {
+            const Vec2 dir = velocity_[i] / speed;
+            f -= alpha * std::abs(f.dot(dir)) * dir;
+          }
+          t -= alpha * std::abs(t) * sign(angular_velocity_[i]);
         }
-        t -= alpha * std::abs(t) * sign(angular_velocity_[i]);
+        velocity_[i] += f * (inv_mass_[i] * dt);
+        angular_velocity_[i] += t * inv_inertia_[i] * dt;
+        // The ring prescribes a boundary particle's velocity, in both directions (the paper's
+        // "velocities per direction"): the homogeneous field of the velocity gradient. Its
+        // rotation stays free. Prescribing only the normal velocity (tangential motion free)
+        // was measured to let the boundary grains arch as a stiff hoop: phi_max 10 degrees
+        // for 1194 grains at 2 MPa where servo walls give 25; this form gives 26.
+        if (on_ring_[i])
+          velocity_[i] = gradient_ * (position_[i] - ring_centre_);
       }
-      velocity_[i] += f * (inv_mass_[i] * dt);
-      angular_velocity_[i] += t * inv_inertia_[i] * dt;
-      // The ring prescribes a boundary particle's velocity, in both directions (the paper's
-      // "velocities per direction"): the homogeneous field of the velocity gradient. Its
-      // rotation stays free. Prescribing only the normal velocity (tangential motion free)
-      // was measured to let the boundary grains arch as a stiff hoop: phi_max 10 degrees
-      // for 1194 grains at 2 MPa where servo walls give 25; this form gives 26.
-      if (on_ring_[i])
-        velocity_[i] = gradient_ * (position_[i] - ring_centre_);
+      position_[i] += velocity_[i] * dt;
+      angle_[i] += angular_velocity_[i] * dt;
     }
-    position_[i] += velocity_[i] * dt;
-    angle_[i] += angular_velocity_[i] * dt;
-  }
+  };
+  const std::size_t n = alive_.size();
+  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+    return range(0, static_cast<std::uint32_t>(n));
+  auto task = [&](int t)
+  {
+    const auto [a, b] = part(n, t, threads_);
+    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
+  };
+  pool_->run(task);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -18,4 +18,8 @@ namespace rubble::io
 /// The lines (each ending in '\n') for `report` of `scene`, with results in `out_dir`.
 std::string key_results(const SceneDef& scene, const RunReport& report, const std::string& out_dir);
 
+/// MB (2^20 bytes): the peak resident memory of this process so far (getrusage ru_maxrss),
+/// for summary.json's peak_rss_mb.
+double peak_rss_mb();
+
 } // namespace rubble::io

@@ -44,6 +44,7 @@
 #include "rubble/scene_def.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace rubble::dem
@@ -65,6 +66,7 @@ public:
   /// Throws rubble::Error for invalid parameters (e.g. a time-step safety factor outside
   /// (0, 1], beyond which central differences are unstable).
   explicit PolygonEngine(const PolygonEngineDef& def);
+  ~PolygonEngine() override;
 
   std::string_view name() const override { return "polygon"; }
   ParticleId add_particle(const ParticleDef& def) override;
@@ -85,6 +87,11 @@ public:
   void set_boundary(BoundaryType type) override;
   void set_boundary_velocity_gradient(const Mat2& velocity_gradient) override;
   BoundaryState boundary_state() const override;
+  /// Contact detection, contact forces and integration on `n` threads (<= 0: every core).
+  /// Bit-identical results for any `n`: each thread handles a fixed range of pairs or
+  /// particles and the forces are summed per particle in the order of the sorted pairs.
+  void set_threads(int n) override;
+  int threads() const { return threads_; }
 
   /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
   double mass(ParticleId id) const;
@@ -174,6 +181,21 @@ private:
   // Contacts of this step (sorted by key) and of the previous step.
   std::vector<Contact> contacts_, previous_;
   Overlap overlap_;
+
+  // Threads (set_threads): a persistent pool; per thread its contacts of the step (its range
+  // of pairs_) and its overlap scratch, kept to avoid allocation.
+  class WorkerPool;
+  std::unique_ptr<WorkerPool> pool_;
+  int threads_ = 1;
+  struct ThreadScratch
+  {
+    std::vector<Contact> contacts;
+    Overlap overlap;
+  };
+  std::vector<ThreadScratch> scratch_;
+  /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
+  void contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
+                         Overlap& overlap) const;
 };
 
 } // namespace rubble::dem

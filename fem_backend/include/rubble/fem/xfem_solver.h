@@ -198,6 +198,10 @@ public:
   /// crack and the supports did not change.
   void solve(const std::vector<PointLoad>& loads);
   int n_factorizations() const; ///< how many times the matrix was factorized so far
+  /// Bytes held by this model (mesh, DoF handler, matrices, factorization, quadrature data):
+  /// deal.II's memory_consumption() plus the capacities of the model's own arrays. An
+  /// estimate for the cache budget, a function of the model's current state only.
+  std::size_t memory_bytes() const;
 
   // --- results of the last solve ----------------------------------------------------------
   const std::vector<ElementResult>& elements() const;
@@ -255,7 +259,14 @@ struct XfemAnalysisDetail
 };
 
 /// The crack solver "xfem". Thread-safe for distinct `input.id.index` (the cache is a
-/// lock-free table of per-particle slots).
+/// lock-free table of per-particle slots, with a mutex only for the budget's LRU list).
+///
+/// Memory budget (CrackDef::cache_mb, MB; 0 = unlimited): after an analysis the cached models
+/// are trimmed, least recently used first, until they fit. A model in use by an analysis is
+/// never dropped. A dropped model is rebuilt on demand from the particle's shape, material and
+/// crack: an XfemModel is a function of those and the loads only (setup_system rebuilds the
+/// DoFs, matrices and factorization from scratch whenever the crack or the supports change),
+/// so results do not depend on the budget or on which models were evicted: only time does.
 class XfemSolver final : public CrackSolver
 {
 public:
@@ -274,12 +285,28 @@ public:
   /// The cached model of `id` (null if none), e.g. for probe points after an analysis.
   const XfemModel* model(ParticleId id) const;
 
+  /// The per-particle cache and its budget (CrackDef::cache_mb).
+  struct CacheStats
+  {
+    std::size_t budget_bytes = 0; ///< 0: unlimited
+    std::size_t bytes = 0;        ///< held now (XfemModel::memory_bytes of the cached models)
+    std::size_t peak_bytes = 0;   ///< most held at once
+    std::size_t models = 0;       ///< cached now
+    std::size_t builds = 0;       ///< models built (first use, changed shape, or evicted before)
+    std::size_t evictions = 0;    ///< models dropped for the budget
+  };
+  CacheStats cache_stats() const;
+
   struct Cache;
 
 private:
+  /// A model lent to one analysis: a cached slot (returned to the LRU list at the end) or an
+  /// uncached model of its own.
+  struct Lease;
   XfemAnalysisDetail run(const CrackAnalysisInput& input, bool with_detail);
-  /// The cached model of input.id (rebuilt if its shape or material changed), or `local`.
-  XfemModel* model_for(const CrackAnalysisInput& input, std::unique_ptr<XfemModel>& local);
+  /// The cached model of input.id (rebuilt if its shape or material changed), or an uncached
+  /// one in `lease`.
+  XfemModel* model_for(const CrackAnalysisInput& input, Lease& lease);
 
   CrackDef def_;
   XfemOptions options_;
