@@ -253,8 +253,8 @@ struct LoadedParticle
     const Vec2 p = 0.5 * (w[0] + w[1]), q = 0.5 * (w[2] + w[3]);
     loads = {{p, -force * p.normalized()},
              {-p, force * p.normalized()},
-             {q, -0.5 * force * q.normalized()},
-             {-q, 0.5 * force * q.normalized()}};
+             {q, -0.1 * force * q.normalized()},
+             {-q, 0.1 * force * q.normalized()}};
   }
 };
 } // namespace
@@ -286,7 +286,7 @@ TEST(XfemCache, TheBudgetIsRespectedAndEvictedModelsGiveTheSameResults)
     {
       LoadedParticle& p = particles[k];
       const LoadedParticle scaled(0.02 + 0.001 * static_cast<double>(k),
-                                  0.3 * static_cast<double>(k), 2e4 * (1.0 + round));
+                                  0.3 * static_cast<double>(k), 1.5e5 * (1.0 + round));
       CrackAnalysisInput in;
       in.id = {static_cast<std::uint32_t>(k), 0};
       in.shape = &p.shape;

@@ -386,8 +386,8 @@ TEST(PolygonEngine, BreakageConservesMomentumAndKineticEnergy)
 
 namespace
 {
-/// 500 grains of the paper's grading falling into a box under gravity, with friction and
-/// local damping: after a few hundred steps most of them are in contact.
+/// 500 grains of the paper's grading thrown together in a box under gravity, with friction
+/// and local damping: after a few hundred steps most of them are in contact.
 std::unique_ptr<PolygonEngine> falling_pile(int threads)
 {
   PolygonEngineDef def = plain();
@@ -400,7 +400,7 @@ std::unique_ptr<PolygonEngine> falling_pile(int threads)
   const auto types = make_shape_types(ShapeDef{}, random);
   const auto d = sample_diameters({{0.035, 0.0}, {0.045, 0.4}, {0.057, 1.0}}, 500, random);
   PlacementDef place;
-  place.solid_fraction = 0.6;
+  place.solid_fraction = 0.5;
   const Assembly a = generate_assembly(types, d, place, random);
   const double r = 0.5 * a.region_diameter;
   auto wall = [&](double x0, double y0, double x1, double y1)
@@ -411,8 +411,10 @@ std::unique_ptr<PolygonEngine> falling_pile(int threads)
   wall(-r - 0.2, -r - 0.2, r + 0.2, -r); // floor
   wall(-r - 0.2, -r, -r, 3 * r);         // left
   wall(r, -r, r + 0.2, 3 * r);           // right
+  // Thrown towards the centre at 20 m/s per m of distance: the grains collide within
+  // a few hundred steps and pack into a pile under gravity.
   for (const ConvexPolygon& p : a.particles)
-    engine->add_particle({p, 0, {0, 0}, 0});
+    engine->add_particle({p, 0, -20.0 * p.centroid(), 0});
   return engine;
 }
 } // namespace

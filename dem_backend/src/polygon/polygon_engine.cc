@@ -168,7 +168,21 @@ PolygonEngine::PolygonEngine(const PolygonEngineDef& def) : def_(def)
     set_friction_coefficient(def_.effects.friction->coefficient);
 }
 
-PolygonEngine::~PolygonEngine() = default;
+PolygonEngine::PoolHolder::PoolHolder() = default;
+PolygonEngine::PoolHolder::PoolHolder(const PoolHolder& other)
+    : pool(other.pool ? std::make_unique<WorkerPool>(other.pool->size()) : nullptr)
+{
+}
+PolygonEngine::PoolHolder::PoolHolder(PoolHolder&& other) noexcept = default;
+PolygonEngine::PoolHolder& PolygonEngine::PoolHolder::operator=(const PoolHolder& other)
+{
+  if (this != &other)
+    pool = other.pool ? std::make_unique<WorkerPool>(other.pool->size()) : nullptr;
+  return *this;
+}
+PolygonEngine::PoolHolder&
+PolygonEngine::PoolHolder::operator=(PoolHolder&& other) noexcept = default;
+PolygonEngine::PoolHolder::~PoolHolder() = default;
 
 void PolygonEngine::set_threads(int n)
 {
@@ -176,10 +190,10 @@ void PolygonEngine::set_threads(int n)
     n = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (n == threads_ && (n == 1 || pool_))
     return;
-  pool_.reset();
+  pool_.pool.reset();
   threads_ = n;
   if (n > 1)
-    pool_ = std::make_unique<WorkerPool>(n);
+    pool_.pool = std::make_unique<WorkerPool>(n);
   scratch_.resize(static_cast<std::size_t>(n));
 }
 

@@ -66,7 +66,6 @@ public:
   /// Throws rubble::Error for invalid parameters (e.g. a time-step safety factor outside
   /// (0, 1], beyond which central differences are unstable).
   explicit PolygonEngine(const PolygonEngineDef& def);
-  ~PolygonEngine() override;
 
   std::string_view name() const override { return "polygon"; }
   ParticleId add_particle(const ParticleDef& def) override;
@@ -185,7 +184,20 @@ private:
   // Threads (set_threads): a persistent pool; per thread its contacts of the step (its range
   // of pairs_) and its overlap scratch, kept to avoid allocation.
   class WorkerPool;
-  std::unique_ptr<WorkerPool> pool_;
+  /// The pool; a copied engine gets a pool of its own of the same size.
+  struct PoolHolder
+  {
+    std::unique_ptr<WorkerPool> pool;
+    PoolHolder();
+    PoolHolder(const PoolHolder& other);
+    PoolHolder(PoolHolder&& other) noexcept;
+    PoolHolder& operator=(const PoolHolder& other);
+    PoolHolder& operator=(PoolHolder&& other) noexcept;
+    ~PoolHolder();
+    WorkerPool* operator->() const { return pool.get(); }
+    explicit operator bool() const { return pool != nullptr; }
+  };
+  PoolHolder pool_;
   int threads_ = 1;
   struct ThreadScratch
   {
