@@ -207,6 +207,9 @@ TEST(BreakageRun, ATinyCacheBudgetOnTwoThreadsGivesTheSameRunAsNoBudgetOnOne)
   // peak memory aside), the same curves and the same final polygons.
   SceneDef unlimited = reduced_breakage_scene();
   unlimited.crack.cache_mb = 0;
+  // Sheared to 1.5 % only: the rebuilds make the budgeted run several times slower, and
+  // this rock breaks from the first per cent on (93 of 120 grains by 2 %).
+  unlimited.stages.back().max_axial_strain = 0.015;
   SceneDef tiny = unlimited;
   tiny.crack.cache_mb = 1;
   const BackendRegistry registry = builtin_backends();
