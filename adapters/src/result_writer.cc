@@ -4,6 +4,7 @@
 #include "rubble/error.h"
 #include "rubble/io/hdf5_writer.h"
 #include "rubble/io/install_paths.h"
+#include "rubble/io/run_summary.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -463,6 +464,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
   if (report.dem_built)
     j["substitutions"] = report.dem_substitutions;
   j["wall_time_s"] = report.wall_seconds;
+  j["peak_rss_mb"] = peak_rss_mb();
 
   if (scene.output.polygons)
   {

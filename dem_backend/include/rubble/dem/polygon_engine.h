@@ -44,6 +44,7 @@
 #include "rubble/scene_def.h"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace rubble::dem
@@ -85,6 +86,11 @@ public:
   void set_boundary(BoundaryType type) override;
   void set_boundary_velocity_gradient(const Mat2& velocity_gradient) override;
   BoundaryState boundary_state() const override;
+  /// Contact detection, contact forces and integration on `n` threads (<= 0: every core).
+  /// Bit-identical results for any `n`: each thread handles a fixed range of pairs or
+  /// particles and the forces are summed per particle in the order of the sorted pairs.
+  void set_threads(int n) override;
+  int threads() const { return threads_; }
 
   /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
   double mass(ParticleId id) const;
@@ -174,6 +180,34 @@ private:
   // Contacts of this step (sorted by key) and of the previous step.
   std::vector<Contact> contacts_, previous_;
   Overlap overlap_;
+
+  // Threads (set_threads): a persistent pool; per thread its contacts of the step (its range
+  // of pairs_) and its overlap scratch, kept to avoid allocation.
+  class WorkerPool;
+  /// The pool; a copied engine gets a pool of its own of the same size.
+  struct PoolHolder
+  {
+    std::unique_ptr<WorkerPool> pool;
+    PoolHolder();
+    PoolHolder(const PoolHolder& other);
+    PoolHolder(PoolHolder&& other) noexcept;
+    PoolHolder& operator=(const PoolHolder& other);
+    PoolHolder& operator=(PoolHolder&& other) noexcept;
+    ~PoolHolder();
+    WorkerPool* operator->() const { return pool.get(); }
+    explicit operator bool() const { return pool != nullptr; }
+  };
+  PoolHolder pool_;
+  int threads_ = 1;
+  struct ThreadScratch
+  {
+    std::vector<Contact> contacts;
+    Overlap overlap;
+  };
+  std::vector<ThreadScratch> scratch_;
+  /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
+  void contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
+                         Overlap& overlap) const;
 };
 
 } // namespace rubble::dem
