@@ -1,10 +1,9 @@
 #include "rubble/io/install_paths.h"
 
-#include <dlfcn.h>
-#include <link.h>
-
 #include <cstdlib>
+#include <dlfcn.h>
 #include <filesystem>
+#include <link.h>
 #include <system_error>
 
 namespace rubble::io
@@ -15,8 +14,8 @@ std::string this_binary_path()
 {
   Dl_info info{};
   link_map* map = nullptr;
-  if (::dladdr1(reinterpret_cast<void*>(&this_binary_path), &info,
-                reinterpret_cast<void**>(&map), RTLD_DL_LINKMAP) != 0 &&
+  if (::dladdr1(reinterpret_cast<void*>(&this_binary_path), &info, reinterpret_cast<void**>(&map),
+                RTLD_DL_LINKMAP) != 0 &&
       map && map->l_name && *map->l_name)
     return fs::weakly_canonical(map->l_name).string(); // a shared object
   std::error_code ec;

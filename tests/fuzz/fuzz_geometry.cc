@@ -109,8 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (std::abs(pq.area - qp.area) > kAreaTolerance * larger)
       finding("the overlap area depends on the order of the polygons", pq.area, qp.area);
     if (pq.area > std::min(p->area(), q->area()) + kAreaTolerance * larger || pq.area < 0.0)
-      finding("the overlap is larger than a polygon", pq.area,
-              std::min(p->area(), q->area()));
+      finding("the overlap is larger than a polygon", pq.area, std::min(p->area(), q->area()));
     if (pq.overlapping() != pq.polygon.size() >= 3)
       finding("an overlap's area and polygon disagree", pq.area,
               static_cast<double>(pq.polygon.size()));
@@ -134,7 +133,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const double sum = s.left->area() + s.right->area();
       if (std::abs(sum - p->area()) > kAreaTolerance * p->area())
         finding("the pieces' areas do not add up to the parent's", sum, p->area());
-      if (std::min(s.left->area(), s.right->area()) < min_fraction * p->area() * (1 - kAreaTolerance))
+      if (std::min(s.left->area(), s.right->area()) <
+          min_fraction * p->area() * (1 - kAreaTolerance))
         finding("a piece below the minimum fraction was made", s.smaller_area_fraction,
                 min_fraction);
       // The same line the other way round gives the same two pieces, swapped.
