@@ -55,12 +55,13 @@ def test_bad_key_raises_with_file_line_column(tmp_path):
 
 
 def strip_wall_times(j):
-    """summary.json without the wall-clock times, which differ between any two runs."""
+    """summary.json without the wall-clock times and the peak memory of the process (a
+    Python process holds more than the CLI's), which differ between any two runs."""
     if isinstance(j, dict):
         return {
             k: strip_wall_times(v)
             for k, v in j.items()
-            if "wall" not in k and "seconds" not in k
+            if "wall" not in k and "seconds" not in k and k != "peak_rss_mb"
         }
     if isinstance(j, list):
         return [strip_wall_times(v) for v in j]
