@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <toml++/toml.h>
 
 namespace rubble::io
@@ -1413,8 +1414,10 @@ void apply_override(Context& ctx, toml::table& root, const std::string& spec)
 /// the character. Reason (found by scripts/fuzz): its parser asserts on a raw control
 /// character where a key starts ("[[\v"), and reaches __builtin_unreachable for some
 /// non-ASCII characters where it looks for whitespace (U+00A1-U+0499, U+2E36-U+322F, e.g.
-/// "key = 1 \u00a7"). TOML allows neither: raw control characters only as tab, LF, CR
-/// (toml.io v1.0.0), non-ASCII only inside strings and comments (bare keys are ASCII).
+/// "key = 1 \u00a7"), also after a backslash in a basic string ("\\\u00a7"). TOML allows
+/// none of these: raw control characters only as tab, LF, CR (toml.io v1.0.0), non-ASCII only
+/// inside strings and comments (bare keys are ASCII), and a backslash only before b t n f r
+/// " \ u U (and, in a multi-line basic string, before whitespace that ends the line).
 void check_characters(const std::string& text, const std::string& source_name)
 {
   enum class In
@@ -1433,6 +1436,19 @@ void check_characters(const std::string& text, const std::string& source_name)
   {
     throw Error("TOML syntax: " + what, fix,
                 source_name + ":" + std::to_string(line) + ":" + std::to_string(column));
+  };
+  // The character after a backslash at i in a basic string: one of TOML's escapes, or (in a
+  // multi-line basic string) whitespace of a line-ending backslash.
+  auto check_escape = [&](std::size_t i, bool multiline)
+  {
+    const char n = i + 1 < text.size() ? text[i + 1] : '\0';
+    const bool escape =
+        n != '\0' && std::string_view("btnfr\"\\uU").find(n) != std::string_view::npos;
+    const bool line_end = multiline && (n == ' ' || n == '\t' || n == '\r' || n == '\n');
+    if (!escape && !line_end)
+      fail("an invalid escape sequence in a string (a backslash not followed by b, t, n, f, r, "
+           "\", \\, u or U)",
+           "write a backslash as \\\\, or put the text in single quotes (a literal string)");
   };
   for (std::size_t i = 0; i < text.size(); ++i, ++column)
   {
@@ -1477,7 +1493,7 @@ void check_characters(const std::string& text, const std::string& source_name)
       break;
     case In::basic:
       if (c == '\\')
-        ++i, ++column;
+        check_escape(i, false), ++i, ++column;
       else if (c == '"')
         in = In::code;
       break;
@@ -1486,6 +1502,8 @@ void check_characters(const std::string& text, const std::string& source_name)
         in = In::code;
       break;
     case In::multiline_basic:
+      if (c == '\\')
+        check_escape(i, true);
       if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n')
         ++i, ++column;
       else if (at(i, "\"\"\""))

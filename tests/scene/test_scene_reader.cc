@@ -71,6 +71,30 @@ TEST(SceneReader, AControlCharacterIsRefusedAtItsPosition)
   }
 }
 
+TEST(SceneReader, AnInvalidEscapeIsRefusedAtItsBackslash)
+{
+  // Found by the fuzz stage of CI: toml++ 3.3 reaches __builtin_unreachable when a backslash
+  // in a basic string is followed by U+00A7 (it looks for the whitespace of a line-ending
+  // backslash). TOML has no such escape.
+  for (const char* text : {"title = \"paper\\\u00a7 3\"\n", "title = \"\"\"a\nb\\\u00a7\"\"\"\n",
+                           "title = \"a\\q\"\n"})
+  {
+    try
+    {
+      read_scene_string(text, "s.toml");
+      ADD_FAILURE() << "accepted: " << text;
+    }
+    catch (const Error& e)
+    {
+      EXPECT_NE(e.problem().find("invalid escape"), std::string::npos) << e.problem();
+      EXPECT_EQ(e.where().rfind("s.toml:", 0), 0u) << e.where();
+    }
+  }
+  EXPECT_EQ(read_scene_string("title = \"tab\\there \\u00a7 \\\\ \\\" q\"\n", "s.toml").title,
+            "tab\there \u00a7 \\ \" q");
+  EXPECT_EQ(read_scene_string("title = \"\"\"a \\\n  b\"\"\"\n", "s.toml").title, "a b");
+}
+
 TEST(SceneReader, ANonAsciiCharacterOutsideStringsIsRefusedAndInsideThemKept)
 {
   // Found by scripts/fuzz: toml++ 3.3 reaches __builtin_unreachable on U+00A7 where it
