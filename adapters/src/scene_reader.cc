@@ -940,6 +940,10 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
             d.real("time_step_safety", s.dem.time_step_safety, kOne, open_closed(0.0, 0.5),
                    "time step = safety x sqrt(m_min / k_n); beyond 0.5 the explicit scheme is not "
                    "reliably stable for dense assemblies (measured: 0.8 never becomes static)");
+            d.real("fragment_mass_floor", s.dem.fragment_mass_floor, kOne, closed(0.0, 1.0),
+                   "polygon engine only: a fragment lighter than this fraction of the lightest "
+                   "intact grain moves with that grain's mass (density scaling), so breakage "
+                   "does not shrink the time step; 0: physical masses");
             d.integer("box2d_velocity_iterations", s.dem.box2d_velocity_iterations, closed(1, 1000),
                       "box2d engine only: velocity iterations of Box2D's contact solver per step");
             d.integer("box2d_position_iterations", s.dem.box2d_position_iterations, closed(1, 1000),

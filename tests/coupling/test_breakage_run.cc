@@ -41,7 +41,10 @@ BackendRegistry builtin_backends()
 
 TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
 {
-  const SceneDef scene = reduced_breakage_scene();
+  // Physical fragment masses: the time bookkeeping checked at the end needs fragments that
+  // shrink the time step (dem.fragment_mass_floor would keep it).
+  SceneDef scene = reduced_breakage_scene();
+  scene.dem.fragment_mass_floor = 0.0;
   const BackendRegistry registry = builtin_backends();
   const RunReport r = Simulation(scene, registry).run();
 

@@ -351,7 +351,11 @@ TEST(PolygonEngine, BreakageConservesMomentumAndKineticEnergy)
   // momentum sums to the parent's (sum m_c v_c = m v, since sum m_c r_c = 0), and so does
   // their kinetic energy (parallel axes: sum (I_c + m_c r_c^2) = I). No spike can come from
   // the split itself; only from contacts, which the pieces of a parent share exactly.
-  PolygonEngine e(plain());
+  // Physical masses: the halves are lighter than the one intact grain, which
+  // dem.fragment_mass_floor would scale up (tested below).
+  PolygonEngineDef def = plain();
+  def.dem.fragment_mass_floor = 0.0;
+  PolygonEngine e(def);
   std::vector<Vec2> hexagon;
   for (int k = 0; k < 6; ++k)
     hexagon.emplace_back(0.3 + 0.05 * std::cos(k * kPi / 3), -0.2 + 0.04 * std::sin(k * kPi / 3));
@@ -382,6 +386,65 @@ TEST(PolygonEngine, BreakageConservesMomentumAndKineticEnergy)
   }
   EXPECT_NEAR((momentum - parent.area() * Vec2(0.7, -0.4)).norm(), 0.0,
               kConservation * parent.area());
+}
+
+TEST(PolygonEngine, FragmentMassFloorKeepsTheTimeStepOfTheIntactAssembly)
+{
+  // An intact assembly of a 0.1 m hexagon and a lighter square of side 0.04 m (m0, which sets the
+  // time step). The hexagon breaks into a sliver much lighter than m0 and a large piece.
+  // With the floor f, the sliver moves with mass f m0 and the same radius of gyration, the
+  // large piece keeps its physical mass, and the step is safety sqrt(min(f m0, ...) / k_n);
+  // at f = 0, the physical sliver sets it. Breaking a fragment again does not move the
+  // reference m0: it is the intact grains'.
+  std::vector<Vec2> hexagon;
+  for (int k = 0; k < 6; ++k)
+    hexagon.emplace_back(0.05 * std::cos(k * kPi / 3), 0.05 * std::sin(k * kPi / 3));
+  const ConvexPolygon parent(hexagon);
+  const SplitResult cut = split(parent, {0.045, -1.0}, {0.045, 1.0});
+  ASSERT_EQ(cut.status, SplitStatus::split);
+  const bool left_is_sliver = cut.left->area() < cut.right->area();
+  const ConvexPolygon& sliver = left_is_sliver ? *cut.left : *cut.right;
+  const ConvexPolygon& large = left_is_sliver ? *cut.right : *cut.left;
+  const ConvexPolygon small_grain = square(0.3, 0.0, 0.04); // side 0.04 m
+  ASSERT_LT(sliver.area(), 0.1 * small_grain.area());
+
+  for (const double f : {1.0, 0.5, 0.0})
+  {
+    PolygonEngineDef def = plain();
+    def.dem.fragment_mass_floor = f;
+    const double rho_t = def.materials[0].density * def.dem.thickness; // kg/m^2
+    const double k = def.dem.normal_stiffness, safety = def.dem.time_step_safety;
+    PolygonEngine e(def);
+    const ParticleId p = e.add_particle({parent, 0, {0, 0}, 0});
+    const ParticleId q = e.add_particle({small_grain, 0, {0, 0}, 0});
+    const double m0 = e.mass(q);
+    EXPECT_DOUBLE_EQ(e.time_step(), safety * std::sqrt(m0 / k)) << "f = " << f;
+
+    std::vector<ParticleId> children;
+    e.apply_breakage({{p, *cut.left, *cut.right}}, children);
+    ASSERT_EQ(children.size(), 2u);
+    const ParticleId s = left_is_sliver ? children[0] : children[1];
+    const ParticleId l = left_is_sliver ? children[1] : children[0];
+    const double m_sliver = std::max(f * m0, rho_t * sliver.area());
+    EXPECT_DOUBLE_EQ(e.mass(s), m_sliver) << "f = " << f;
+    EXPECT_DOUBLE_EQ(e.moment_of_inertia(s) / e.mass(s), sliver.polar_moment() / sliver.area())
+        << "the radius of gyration is kept, f = " << f;
+    EXPECT_DOUBLE_EQ(e.mass(l), rho_t * large.area()) << "heavier than m0: physical";
+    EXPECT_DOUBLE_EQ(e.time_step(), safety * std::sqrt(std::min(m0, m_sliver) / k)) << "f = " << f;
+
+    // The sliver breaks again: its pieces are measured against the intact m0 too.
+    const SplitResult again = split(e.shape(s), e.shape(s).centroid() + Vec2(-1.0, 0.0),
+                                    e.shape(s).centroid() + Vec2(1.0, 0.0));
+    ASSERT_EQ(again.status, SplitStatus::split);
+    std::vector<ParticleId> grandchildren;
+    e.apply_breakage({{s, *again.left, *again.right}}, grandchildren);
+    ASSERT_EQ(grandchildren.size(), 2u);
+    for (std::size_t c = 0; c < 2; ++c)
+    {
+      const double physical = rho_t * (c == 0 ? again.left : again.right)->area();
+      EXPECT_DOUBLE_EQ(e.mass(grandchildren[c]), std::max(f * m0, physical)) << "f = " << f;
+    }
+  }
 }
 
 namespace

@@ -115,6 +115,14 @@ struct DemDef
   /// > 0 when the scene gave the stiffness this way (the reader then sets normal_stiffness
   /// = kappa p t, and tangential_stiffness = normal_stiffness unless given); 0: not given.
   double normal_stiffness_ratio = 0.0;
+  /// 1, polygon engine only: mass scaling of fragments. A particle made by breakage that is
+  /// lighter than fragment_mass_floor x m0, m0 the lightest free particle added before any
+  /// breakage, moves with mass m0 (its density scaled up, its moment of inertia by the same
+  /// factor), so breakage never shrinks the time step below the intact assembly's. A
+  /// particle's inertial number grows as sqrt(mass), so at 1 no fragment is more dynamic than
+  /// the lightest intact grain. 0: physical masses (the time step follows the smallest
+  /// fragment).
+  double fragment_mass_floor = 1.0;
   /// Box2D engine only: velocity and position iterations of its contact solver per step
   /// (Box2D's recommended values).
   int box2d_velocity_iterations = 8;

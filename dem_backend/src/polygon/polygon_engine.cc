@@ -260,6 +260,8 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   inertia_[i] = m.density * s.polar_moment() * def_.dem.thickness;
   inv_mass_[i] = def.fixed ? 0.0 : 1.0 / mass_[i];
   inv_inertia_[i] = def.fixed ? 0.0 : 1.0 / inertia_[i];
+  if (!def.fixed && !adding_fragment_ && (intact_min_mass_ == 0.0 || mass_[i] < intact_min_mass_))
+    intact_min_mass_ = mass_[i];
   // Vertices: appended to the pools; the range of a removed particle is garbage until the
   // pools are compacted (see remove_particle).
   vertex_begin_[i] = static_cast<std::uint32_t>(local_vertices_.size());
@@ -841,9 +843,28 @@ void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
     {
       // The parent's rigid-body velocity field at the child's centroid.
       const Vec2 r = child->centroid() - x;
-      children.push_back(add_particle(ParticleDef{*child, material, v + w * perp(r), w, fixed}));
+      adding_fragment_ = true;
+      const ParticleId id = add_particle(ParticleDef{*child, material, v + w * perp(r), w, fixed});
+      adding_fragment_ = false;
+      children.push_back(id);
+      scale_fragment_mass(id.index);
     }
   }
+}
+
+void PolygonEngine::scale_fragment_mass(std::uint32_t i)
+{
+  const double floor = def_.dem.fragment_mass_floor * intact_min_mass_;
+  if (fixed_[i] || !(mass_[i] < floor))
+    return;
+  // Density scaling: mass and moment of inertia by the same factor, so the fragment keeps its
+  // radius of gyration and its rotational time scale relative to its translational one.
+  const double factor = floor / mass_[i];
+  mass_[i] = floor;
+  inertia_[i] *= factor;
+  inv_mass_[i] = 1.0 / mass_[i];
+  inv_inertia_[i] = 1.0 / inertia_[i];
+  dt_stale_ = true;
 }
 
 Mat2 PolygonEngine::stress_sum() const

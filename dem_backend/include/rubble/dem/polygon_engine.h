@@ -15,7 +15,9 @@
 ///   across steps, rotated with the contact's tangent, and capped at mu F_n (Coulomb);
 /// - [effects.viscous_damping]: a normal dashpot c = 2 zeta sqrt(m_eff k_n), never making the
 ///   normal force attractive.
-/// Masses: m = density * area * thickness; moments of inertia: density * thickness * J_polar.
+/// Masses: m = density * area * thickness; moments of inertia: density * thickness * J_polar;
+/// a fragment lighter than dem.fragment_mass_floor x the lightest intact grain is given that
+/// mass (density scaling, see DemDef::fragment_mass_floor).
 /// Integration: central differences (leapfrog) for translation and rotation, with
 /// dt = time_step_safety * sqrt(m_min / k_n). [effects.local_damping]: Cundall's local
 /// non-viscous damping along the velocity, F <- F - alpha |F . v^| v^ (v^ = v / |v|) and
@@ -92,7 +94,8 @@ public:
   void set_threads(int n) override;
   int threads() const { return threads_; }
 
-  /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle.
+  /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle; for a
+  /// fragment scaled up by dem.fragment_mass_floor, the scaled values it moves with.
   double mass(ParticleId id) const;
   double moment_of_inertia(ParticleId id) const;
   /// Critical time step sqrt(m_min / k_n) over the free particles, s.
@@ -119,6 +122,8 @@ private:
   void integrate();
   /// Recomputes dt_ from the smallest free mass if particles were added or removed since.
   void refresh_time_step() const;
+  /// Raises fragment i's mass to dem.fragment_mass_floor x intact_min_mass_ if it is lighter.
+  void scale_fragment_mass(std::uint32_t i);
   PolygonView world_view(std::uint32_t i) const;
   void update_ring();
   void drive_walls();
@@ -139,6 +144,10 @@ private:
   std::vector<Vec2> position_, velocity_, force_;
   std::vector<double> angle_, angular_velocity_, torque_;
   std::vector<double> mass_, inv_mass_, inertia_, inv_inertia_;
+  /// kg, the lightest free particle added outside apply_breakage (0 before any): the
+  /// reference of dem.fragment_mass_floor.
+  double intact_min_mass_ = 0.0;
+  bool adding_fragment_ = false;     ///< add_particle called from apply_breakage
   std::vector<double> area_, polar_; ///< m^2, m^4 of the shape
   std::vector<double> radius_;       ///< m, largest distance from the centroid to a vertex
   std::vector<std::uint32_t> vertex_begin_, vertex_count_;
