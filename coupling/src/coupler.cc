@@ -213,8 +213,10 @@ BreakageRound Coupler::round()
     const double parent_area = shapes[k].area();
     if (std::min(res.piece_a->area(), res.piece_b->area()) < min_fraction * parent_area)
     {
+      // The particle stays as it was before the round (its earlier crack, if any): the
+      // crack that makes the sliver runs through it, and a particle kept whole with such a
+      // crack has pieces that nothing holds together (a singular crack analysis next round).
       ++r.rejected_slivers;
-      histories_[j.id] = std::move(res.history);
       continue;
     }
     const ParticleState& st = states_[j.state];

@@ -356,6 +356,22 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
 
   const HoekBrown& hb = model->hoek_brown();
   std::vector<Vec2> path = input.history->path;
+  auto through = [&](const std::vector<Vec2>& p)
+  { return p.size() >= 2 && model->on_boundary(p.front()) && model->on_boundary(p.back()); };
+  if (through(path))
+  {
+    // A crack through the particle (a caller kept it although it splits the particle): its
+    // pieces are not held together, so there is no static solution (the matrix is singular).
+    // The particle is broken along it; nothing is solved or grown.
+    SplitResult pieces = split(*input.shape, path.front(), path.back());
+    if (pieces.status == SplitStatus::split)
+    {
+      result.outcome = CrackOutcome::broken;
+      result.piece_a = std::move(pieces.left);
+      result.piece_b = std::move(pieces.right);
+    }
+    return detail;
+  }
   model->set_crack(path);
   path = model->crack_path(); // ends extended to cell edges
   model->solve(input.loads);
@@ -372,9 +388,6 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
                     : model->average_stress_at_tip(tip);
   };
   double excess = 0.0; // m: energy released beyond the fracture energy in this run, per G_c t
-
-  auto through = [&](const std::vector<Vec2>& p)
-  { return p.size() >= 2 && model->on_boundary(p.front()) && model->on_boundary(p.back()); };
 
   auto finish_without_crack = [&]() -> XfemAnalysisDetail
   {
@@ -584,18 +597,19 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   result.n_enrichments_removed = model->n_enrichments_removed();
   if (!changed)
     return detail;
-  result.history.path = path;
-  result.outcome = CrackOutcome::stopped;
   if (through(path))
   {
     SplitResult pieces = split(*input.shape, path.front(), path.back());
-    if (pieces.status == SplitStatus::split)
-    {
-      result.outcome = CrackOutcome::broken;
-      result.piece_a = std::move(pieces.left);
-      result.piece_b = std::move(pieces.right);
-    }
+    if (pieces.status != SplitStatus::split)
+      return detail; // no two pieces to make: the particle stays as it was (its history)
+    result.history.path = path;
+    result.outcome = CrackOutcome::broken;
+    result.piece_a = std::move(pieces.left);
+    result.piece_b = std::move(pieces.right);
+    return detail;
   }
+  result.history.path = path;
+  result.outcome = CrackOutcome::stopped;
   return detail;
 }
 

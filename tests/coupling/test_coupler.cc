@@ -129,7 +129,8 @@ TEST(Coupler, ASliverSplitIsNotMadeAndIsReported)
   EXPECT_EQ(r.broken, 0);
   EXPECT_EQ(r.rejected_slivers, 1);
   EXPECT_TRUE(dem.alive(ids[1]));
-  EXPECT_FALSE(coupler.history(ids[1]).empty()); // it keeps its crack
+  // It stays as it was: a crack through it would leave pieces that nothing holds together.
+  EXPECT_TRUE(coupler.history(ids[1]).empty());
 }
 
 TEST(Coupler, SecondFailureSplitsCountGrainsNotAnalyses)

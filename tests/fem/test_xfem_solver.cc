@@ -198,6 +198,30 @@ TEST(XfemSolver, BrazilianDiskBreaksIntoHalvesAlongLoadedDiameter)
   }
 }
 
+TEST(XfemSolver, ACrackThroughTheParticleIsNotSolvedAgain)
+{
+  // A caller that kept a crack splitting the particle (the coupler refuses sliver splits)
+  // and analyses it again: the pieces are held by nothing, so a solve would meet a singular
+  // matrix. The solver reports the break along the crack again, with no solve, and the
+  // pieces of the first analysis.
+  Brazilian b;
+  CrackDef resolved;
+  resolved.target_elements = kResolvedCells;
+  XfemSolver solver{resolved};
+  const double P = kAboveCentreLoad * brazilian_centre_load(b.material, 0.1, b.t);
+  const CrackResult first = solver.analyse(b.input(P));
+  ASSERT_EQ(first.outcome, CrackOutcome::broken);
+  b.history = first.history;
+  CrackResult again;
+  ASSERT_NO_THROW(again = solver.analyse(b.input(P)));
+  EXPECT_EQ(again.outcome, CrackOutcome::broken);
+  EXPECT_EQ(again.n_solves, 0);
+  EXPECT_EQ(again.history.path, first.history.path);
+  ASSERT_TRUE(again.piece_a && again.piece_b);
+  EXPECT_NEAR(again.piece_a->area(), first.piece_a->area(), kSplitArea * b.disk.area());
+  EXPECT_NEAR(again.piece_b->area(), first.piece_b->area(), kSplitArea * b.disk.area());
+}
+
 TEST(XfemSolver, StoppedCrackIsTheNextStart)
 {
   // A crack limited to one growth step stops inside; analysing again resumes from it.

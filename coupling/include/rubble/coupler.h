@@ -21,8 +21,9 @@
 /// Breakage events: the children inherit the parent's material and rigid-body velocity
 /// field (the DEM engine's apply_breakage does that), and their crack histories start empty
 /// (they are re-meshed at their next analysis). A split that would leave a piece smaller
-/// than BreakageDef::min_fragment_fraction of the parent is not made; the particle keeps its
-/// crack and the round counts it in `rejected_slivers`.
+/// than BreakageDef::min_fragment_fraction of the parent is not made; the particle stays as
+/// it was before the round (its earlier crack, if any) and the round counts it in
+/// `rejected_slivers`.
 
 #include "rubble/crack_solver.h"
 #include "rubble/dem_engine.h"
