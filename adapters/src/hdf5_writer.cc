@@ -1,6 +1,7 @@
 #include "rubble/io/hdf5_writer.h"
 
 #include "rubble/error.h"
+#include "text_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -101,11 +102,7 @@ hid_t create_group(hid_t file, const std::string& name)
 
 std::ofstream create_xdmf(const std::string& path)
 {
-  std::ofstream x(path);
-  if (!x)
-    throw Error("cannot create '" + path + "'", "check that --out is writable", kWhere);
-  x.precision(17);
-  return x;
+  return open_text(path);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -412,6 +409,7 @@ void write_hdf5_results(const RunReport& report, const std::string& h5_path,
     H5Gclose(g);
   }
   end_file(x);
+  close_text(x, xdmf_path);
   check(H5Fclose(file), "the file");
 }
 
@@ -424,6 +422,7 @@ void write_hdf5_specimen(const SpecimenReport& report, const std::string& h5_pat
   {
     check(H5Fclose(file), "the file");
     x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain/>\n</Xdmf>\n";
+    close_text(x, xdmf_path);
     return;
   }
   // The mesh is the same at every step.
@@ -510,6 +509,7 @@ void write_hdf5_specimen(const SpecimenReport& report, const std::string& h5_pat
     H5Gclose(g);
   }
   end_file(x);
+  close_text(x, xdmf_path);
   check(H5Fclose(file), "the file");
 }
 

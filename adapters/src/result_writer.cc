@@ -5,6 +5,7 @@
 #include "rubble/io/hdf5_writer.h"
 #include "rubble/io/install_paths.h"
 #include "rubble/io/run_summary.h"
+#include "text_file.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -20,11 +21,7 @@ namespace
 {
 std::ofstream open(const std::string& path)
 {
-  std::ofstream f(path);
-  if (!f)
-    throw Error("cannot write '" + path + "'", "check that --out is writable", "--out");
-  f << std::setprecision(17);
-  return f;
+  return open_text(path);
 }
 
 std::vector<std::string> declared_effects(const EffectsDef& e)
@@ -58,6 +55,7 @@ void write_particles_csv(const ParticleSet& set, const std::string& path,
       f << i << ',' << set.material[i] << ',' << set.type[i] << ',' << piece << ',' << k << ','
         << v[k].x() << ',' << v[k].y() << '\n';
   }
+  close_text(f, path);
 }
 
 void write_particles_vtk(const ParticleSet& set, const std::string& path)
@@ -89,6 +87,7 @@ void write_particles_vtk(const ParticleSet& set, const std::string& path)
   f << "SCALARS material int 1\nLOOKUP_TABLE default\n";
   for (int m : set.material)
     f << m << '\n';
+  close_text(f, path);
 }
 /// psd.csv (the size distribution at start and end, one row per particle, Fig. 18),
 /// sieves.csv and the sieve table and Marsal's Bg in summary.json.
@@ -113,6 +112,7 @@ void write_size_distribution(const OutputDef& o, const RunReport& report, nlohma
       c << name << ',' << x.size * 1e3 << ',' << 100.0 * passing / total << '\n';
     }
   }
+  close_text(c, out.path("psd.csv"));
   files.push_back("psd.csv");
   auto mean_size = [](const std::vector<SievedGrain>& g)
   {
@@ -155,6 +155,7 @@ void write_size_distribution(const OutputDef& o, const RunReport& report, nlohma
     table.push_back(row);
   }
   j["sieve_table"] = table;
+  close_text(t, out.path("sieves.csv"));
   files.push_back("sieves.csv");
 }
 
@@ -182,6 +183,7 @@ void write_sub_circles(const SceneDef& scene, const RunReport& report, nlohmann:
   for (std::size_t k = 0; k < radii.size(); ++k)
     circles.push_back({{"index", k + 1}, {"radius_fraction", radii[k]}});
   j["sub_circles"] = circles;
+  close_text(c, out.path("sub_circles.csv"));
   files.push_back("sub_circles.csv");
 }
 
@@ -220,6 +222,7 @@ void write_trajectories(const RunReport& report, nlohmann::ordered_json& j, Stag
                        {"paths", n_paths},
                        {"broke", broke},
                        {"fragments", fragments}};
+  close_text(c, out.path("trajectories.csv"));
   files.push_back("trajectories.csv");
 }
 } // namespace
@@ -315,6 +318,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
                          {"achieved_passing_percent", achieved * 100.0}});
       g << pt.diameter * 1e3 << ',' << pt.passing * 100.0 << ',' << achieved * 100.0 << '\n';
     }
+    close_text(g, out.path("grading.csv"));
     j["grading"] = grading;
   }
 
@@ -407,6 +411,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
             << g.kinetic_energy_before << ',' << g.kinetic_energy_after_max << ',' << r.arrest_steps
             << ',' << r.failing_elsewhere << '\n';
         }
+      close_text(b, out.path("breakage_rounds.csv"));
     }
 
     std::ofstream c = open(out.path("curves.csv"));
@@ -421,6 +426,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
         << x.friction_angle * 180.0 / 3.14159265358979323846 << ',' << x.void_ratio << ','
         << x.coordination << ',' << x.unbalanced << ',' << x.kinetic_energy << ',' << x.n_particles
         << ',' << x.n_cracked << ',' << x.n_broken << ',' << x.mean_overlap << '\n';
+    close_text(c, out.path("curves.csv"));
   }
 
   std::vector<std::string> files{"summary.json"};
@@ -454,6 +460,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
                       {"moderate_7_50kn", moderate},
                       {"strong_gt_50kn", strong}});
     }
+    close_text(c, out.path("force_network.csv"));
     j["force_networks"] = nets;
   }
 
@@ -504,6 +511,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
   {
     std::ofstream f = open(out.path("summary.json"));
     f << j.dump(2) << '\n';
+    close_text(f, out.path("summary.json"));
   }
   nlohmann::ordered_json plots = nlohmann::ordered_json::object();
   if (scene.output.plots && scene.output.polygons)
@@ -559,6 +567,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
   j["files"] = files;
   std::ofstream f = open(out.path("summary.json"));
   f << j.dump(2) << '\n';
+  close_text(f, out.path("summary.json"));
   return warnings;
 }
 

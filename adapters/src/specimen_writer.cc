@@ -2,6 +2,7 @@
 
 #include "rubble/error.h"
 #include "rubble/io/hdf5_writer.h"
+#include "text_file.h"
 
 #include <cstdio>
 #include <fstream>
@@ -185,10 +186,9 @@ std::vector<std::string> write_specimen_results(const SceneDef& scene, const Run
   std::vector<std::string> files{"summary.json", "results.h5", "results.xdmf"};
   write_hdf5_specimen(r, out.path("results.h5"), "results.h5", out.path("results.xdmf"));
   {
-    std::ofstream f(out.path("summary.json"));
-    if (!f)
-      throw Error("cannot write summary.json", "check that --out is writable", "--out");
-    f << std::setprecision(17) << j.dump(2) << '\n';
+    std::ofstream f = open_text(out.path("summary.json"));
+    f << j.dump(2) << '\n';
+    close_text(f, out.path("summary.json"));
   }
   if (scene.output.plots)
   {
@@ -199,8 +199,9 @@ std::vector<std::string> write_specimen_results(const SceneDef& scene, const Run
   }
   j["warnings"] = warnings;
   j["files"] = files;
-  std::ofstream f(out.path("summary.json"));
-  f << std::setprecision(17) << j.dump(2) << '\n';
+  std::ofstream f = open_text(out.path("summary.json"));
+  f << j.dump(2) << '\n';
+  close_text(f, out.path("summary.json"));
   return warnings;
 }
 

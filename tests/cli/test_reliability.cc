@@ -366,8 +366,8 @@ std::vector<std::string> entries(const fs::path& d)
 TEST(Reliability, AnErrorAfterTheWorkStartedExits3AndKeepsWhatWasWritten)
 {
   // The run is valid; its results cannot all be written (files may not grow past 16 KiB:
-  // HDF5 fails on results.h5). That is an error after the work started: exit 3, --out is not
-  // created, and the staging folder with what was written is kept and named.
+  // the first to outgrow it is cut short). That is an error after the work started: exit 3,
+  // --out is not created, and the staging folder with what was written is kept and named.
   const fs::path d = temp_dir("exit3");
   const fs::path out = d / "out";
   const Result r =
@@ -386,8 +386,27 @@ TEST(Reliability, AnErrorAfterTheWorkStartedExits3AndKeepsWhatWasWritten)
       kept.push_back(name);
   ASSERT_EQ(kept.size(), 1u) << output;
   EXPECT_NE(output.find(kept[0]), std::string::npos) << output;
-  EXPECT_TRUE(fs::exists(d / kept[0] / "particles.csv")) << output;
+  EXPECT_FALSE(fs::is_empty(d / kept[0])) << output;
   EXPECT_NE(output.find("error: "), std::string::npos) << output;
+  fs::remove_all(d);
+}
+
+TEST(Reliability, ATextFileCutShortIsAnErrorNotATruncatedFile)
+{
+  // Files may not grow past 4 KiB (as on a disk that fills up): the generation-only scene's
+  // particles.csv (250 grains, about 90 KB) is cut short. That is an error after the work
+  // started, naming the file: exit 3, and --out is not created. (Before, the stream's failure
+  // went unchecked: exit 0, with a truncated particles.csv in --out.)
+  const fs::path d = temp_dir("text_cut_short");
+  const fs::path out = d / "out";
+  const Result r =
+      run_limited({"run", kGenerateOnly, "--out", out.string(), "--set", "output.plots=false"},
+                  RLIMIT_FSIZE, 4 * 1024);
+  EXPECT_EQ(r.status, 3) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << r.output;
+  EXPECT_NE(r.output.find("could not write all of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("particles.csv"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ulimit -f"), std::string::npos) << r.output;
   fs::remove_all(d);
 }
 
