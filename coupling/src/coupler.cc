@@ -26,6 +26,23 @@ RigidTransform to_world(const ParticleState& st)
 }
 
 const CrackHistory kNoHistory{};
+
+/// The longest boundary a contact's force is spread over, as a fraction of the particle's
+/// perimeter (1). Reason: a contact flattened on a convex particle covers at most about one
+/// side of it; a crushing width |F| / (t sigma_ci) beyond that means the whole particle is
+/// crushed, which the crack analysis sees as a load over half its boundary (the XFEM solver
+/// refuses a load longer than the perimeter: measured on 5-10 mm fragments in force chains
+/// of BE 2 MPa, 400 grains, 29 failed analyses).
+constexpr double kMaxContactWidthFraction = 0.5;
+
+double perimeter(const ConvexPolygon& p)
+{
+  const auto& v = p.vertices();
+  double l = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    l += (v[(i + 1) % v.size()] - v[i]).norm();
+  return l;
+}
 } // namespace
 
 double Coupler::contact_width(const ContactLoad& load, const MaterialDef& material,
@@ -152,9 +169,11 @@ BreakageRound Coupler::round()
       in.thickness = scene_.dem.thickness;
       in.history = &history(j.id);
       in.loads.clear();
+      const double max_width = kMaxContactWidthFraction * perimeter(shapes[k]);
       for (std::size_t q = j.first_load; q < j.first_load + j.n_loads; ++q)
-        in.loads.push_back({body.apply(loads_[q].point), back * loads_[q].force,
-                            contact_width(loads_[q], *in.material, in.thickness)});
+        in.loads.push_back(
+            {body.apply(loads_[q].point), back * loads_[q].force,
+             std::min(contact_width(loads_[q], *in.material, in.thickness), max_width)});
       try
       {
         results_[k] = solver_.analyse(in);

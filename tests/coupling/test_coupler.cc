@@ -133,6 +133,29 @@ TEST(Coupler, ASliverSplitIsNotMadeAndIsReported)
   EXPECT_TRUE(coupler.history(ids[1]).empty());
 }
 
+TEST(Coupler, AContactIsSpreadOverAtMostHalfTheParticlesPerimeter)
+{
+  // 1e8 N between 0.1 m squares (perimeter 0.4 m): the crushing width |F| / (t sigma_ci) is
+  // 0.67 m, longer than the particle's boundary. The crack solver gets half the perimeter:
+  // the whole particle crushed, not a load that wraps around it (which XFEM refuses).
+  FakeDemEngine dem;
+  std::vector<ParticleId> ids;
+  for (int i = 0; i < 3; ++i)
+    ids.push_back(dem.add_particle({square(0.1 * i, 0.0, 0.1), 0, {0, 0}, 0}));
+  for (int i = 0; i < 2; ++i)
+    dem.script_contact(ids[i], ids[i + 1], {0.1 * (i + 1), 0.05}, {-1e8, 0.0});
+  ScriptedCrackSolver solver;
+  SceneDef scene = breakage_scene();
+  scene.effects.breakage->contact_width = ContactWidth::crushing;
+  ASSERT_GT(1e8 / (scene.dem.thickness * scene.materials[0].ucs), 0.4);
+  Coupler coupler(dem, solver, scene, 1);
+  coupler.round();
+  ASSERT_GT(solver.calls(), 0);
+  // Reason: the perimeter is a sum of four edge lengths, exact to rounding.
+  constexpr double kRounding = 1e-12;
+  EXPECT_NEAR(solver.longest_load_over_perimeter(), 0.5, kRounding);
+}
+
 TEST(Coupler, SecondFailureSplitsCountGrainsNotAnalyses)
 {
   // A sliver from a second failure is refused in every round: it breaks no grain, so it

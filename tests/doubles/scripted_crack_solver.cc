@@ -3,6 +3,8 @@
 #include "rubble/error.h"
 #include "rubble/geometry/split.h"
 
+#include <algorithm>
+
 namespace rubble::testing
 {
 
@@ -11,6 +13,15 @@ CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
   require(input.shape && input.material && input.history, "analyse: null input",
           "set shape, material and history", "ScriptedCrackSolver");
   ++calls_;
+  {
+    const auto& v = input.shape->vertices();
+    double perimeter = 0.0;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      perimeter += (v[(i + 1) % v.size()] - v[i]).norm();
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const PointLoad& l : input.loads)
+      longest_load_over_perimeter_ = std::max(longest_load_over_perimeter_, l.length / perimeter);
+  }
   CrackResult result;
   result.history = *input.history;
   if (input.loads.size() < 2)
@@ -43,6 +54,12 @@ CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
   result.piece_a = std::move(s.left);
   result.piece_b = std::move(s.right);
   return result;
+}
+
+double ScriptedCrackSolver::longest_load_over_perimeter() const
+{
+  std::lock_guard<std::mutex> lock(mutex_);
+  return longest_load_over_perimeter_;
 }
 
 void ScriptedCrackSolver::forget(ParticleId id)

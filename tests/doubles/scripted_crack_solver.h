@@ -29,6 +29,8 @@ public:
   void crack_to(ParticleId id, const Vec2& a, const Vec2& b);
 
   int calls() const { return calls_; }
+  /// The longest PointLoad::length it was given, over the analysed particle's perimeter.
+  double longest_load_over_perimeter() const;
   int forgotten() const { return forgotten_; }
 
 private:
@@ -39,10 +41,11 @@ private:
     bool by_second_failure = false;
     bool fails = false;
   };
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::map<ParticleId, Script> scripts_;
   std::atomic<int> calls_{0};
   std::atomic<int> forgotten_{0};
+  double longest_load_over_perimeter_ = 0.0; // guarded by mutex_
 };
 
 } // namespace rubble::testing
