@@ -358,18 +358,24 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   std::vector<Vec2> path = input.history->path;
   auto through = [&](const std::vector<Vec2>& p)
   { return p.size() >= 2 && model->on_boundary(p.front()) && model->on_boundary(p.back()); };
+  // The particle broken along a crack through it, if rubble::split makes two pieces of it;
+  // otherwise the result is left as it is (the particle stays as its history says).
+  auto break_along = [&](const std::vector<Vec2>& p)
+  {
+    SplitResult pieces = split(*input.shape, p.front(), p.back());
+    if (pieces.status != SplitStatus::split)
+      return;
+    result.history.path = p;
+    result.outcome = CrackOutcome::broken;
+    result.piece_a = std::move(pieces.left);
+    result.piece_b = std::move(pieces.right);
+  };
   if (through(path))
   {
     // A crack through the particle (a caller kept it although it splits the particle): its
     // pieces are not held together, so there is no static solution (the matrix is singular).
     // The particle is broken along it; nothing is solved or grown.
-    SplitResult pieces = split(*input.shape, path.front(), path.back());
-    if (pieces.status == SplitStatus::split)
-    {
-      result.outcome = CrackOutcome::broken;
-      result.piece_a = std::move(pieces.left);
-      result.piece_b = std::move(pieces.right);
-    }
+    break_along(path);
     return detail;
   }
   model->set_crack(path);
@@ -599,13 +605,7 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
     return detail;
   if (through(path))
   {
-    SplitResult pieces = split(*input.shape, path.front(), path.back());
-    if (pieces.status != SplitStatus::split)
-      return detail; // no two pieces to make: the particle stays as it was (its history)
-    result.history.path = path;
-    result.outcome = CrackOutcome::broken;
-    result.piece_a = std::move(pieces.left);
-    result.piece_b = std::move(pieces.right);
+    break_along(path);
     return detail;
   }
   result.history.path = path;
