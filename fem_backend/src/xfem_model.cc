@@ -1403,7 +1403,8 @@ struct XfemModel::Impl
   /// near a point are found without a loop over all cells. Built on first use for a radius.
   struct CentroidGrid
   {
-    double bucket = 0.0;
+    double radius = 0.0; ///< the radius it was built for
+    double bucket = 0.0; ///< bucket side: the radius, but never below the mean cell size
     Vec2 origin{0, 0};
     int nx = 0, ny = 0;
     std::vector<unsigned> offset, cells;
@@ -1414,13 +1415,17 @@ struct XfemModel::Impl
   const CentroidGrid& centroid_grid(double R) const
   {
     CentroidGrid& g = grid;
-    if (g.bucket == R && !g.offset.empty())
+    if (g.radius == R && !g.offset.empty())
       return g;
     const Box2& box = shape.bounding_box();
-    g.bucket = R;
+    // Buckets smaller than a cell hold no more than one centroid each, and at a tiny radius
+    // their number (box / R)^2 would exhaust memory.
+    const double cell_size = std::sqrt(shape.area() / static_cast<double>(cells.size()));
+    g.radius = R;
+    g.bucket = std::max(R, cell_size);
     g.origin = box.lower;
-    g.nx = std::max(1, static_cast<int>(std::ceil((box.upper.x() - box.lower.x()) / R)));
-    g.ny = std::max(1, static_cast<int>(std::ceil((box.upper.y() - box.lower.y()) / R)));
+    g.nx = std::max(1, static_cast<int>(std::ceil((box.upper.x() - box.lower.x()) / g.bucket)));
+    g.ny = std::max(1, static_cast<int>(std::ceil((box.upper.y() - box.lower.y()) / g.bucket)));
     std::vector<unsigned> bucket_of(cells.size());
     g.offset.assign(static_cast<std::size_t>(g.nx) * g.ny + 1, 0);
     for (unsigned c = 0; c < cells.size(); ++c)
@@ -1533,7 +1538,19 @@ struct XfemModel::Impl
   /// The full-disk average at every cell centroid, integrated over the quadrature points of
   /// the cells within R (the stresses at the points are computed once per call). If R spans
   /// no point, the cell's own stress: the paper's element rule.
-  void nonlocal_cell_stresses(double R, std::vector<Vec3>& out) const
+  /// Whether a stress (Pa, tension positive) lies in the convex inner set of Hoek–Brown's
+  /// admissible stresses (XfemModel::nonlocal_cell_stresses): inside it, safety_factor() >= 1.
+  static bool in_convex_admissible(const HoekBrown& hb, const Vec3& s)
+  {
+    const double mean = -0.5 * (s[0] + s[1]);
+    const double radius = std::hypot(0.5 * (s[0] - s[1]), s[2]);
+    const double s1 = mean + radius, s3 = mean - radius; // compression positive
+    const double argument = std::max(hb.m_i * s3 / hb.sigma_ci + 1.0, 0.0);
+    return s3 >= -hb.tensile_strength() && s1 <= s3 + hb.sigma_ci * std::sqrt(argument);
+  }
+
+  void nonlocal_cell_stresses(double R, std::vector<Vec3>& out, const HoekBrown* hb = nullptr,
+                              std::vector<unsigned char>* can_fail = nullptr) const
   {
     const double R2 = R * R;
     thread_local std::vector<std::size_t> offset;
@@ -1556,9 +1573,36 @@ struct XfemModel::Impl
       offset.push_back(xq.size());
     }
     out.assign(cells.size(), Vec3::Zero());
+    if (hb)
+    {
+      // The cells within R of a point outside the inner set are the only ones to average.
+      can_fail->assign(cells.size(), 0);
+      for (std::size_t q = 0; q < xq.size(); ++q)
+        if (!in_convex_admissible(*hb, sq[q]))
+          for_cells_near(xq[q], R, R,
+                         [&](unsigned c)
+                         {
+                           if ((cell_centroid[c] - xq[q]).squaredNorm() < R2)
+                             (*can_fail)[c] = 1;
+                         });
+    }
     for (unsigned i = 0; i < cells.size(); ++i)
     {
       const Vec2& p = cell_centroid[i];
+      if (hb && !(*can_fail)[i])
+      {
+        // Skipped only if the average exists: one of the cell's own points has a weight
+        // (otherwise R is below the points and the cell's own stress decides, below).
+        bool weighted = false;
+        for (std::size_t q = offset[i]; q < offset[i + 1] && !weighted; ++q)
+          weighted = ring((xq[q] - p).squaredNorm(), R2) > 0.0;
+        if (weighted)
+        {
+          out[i] = results[i].stress;
+          continue;
+        }
+        (*can_fail)[i] = 1;
+      }
       Vec3 sum = Vec3::Zero();
       double wsum = 0.0;
       for_cells_near(p, R, R + max_reach,
@@ -1778,6 +1822,12 @@ Eigen::Vector3d XfemModel::nonlocal_stress(const Vec2& p, double radius, const V
 void XfemModel::nonlocal_cell_stresses(double radius, std::vector<Eigen::Vector3d>& out) const
 {
   impl_->nonlocal_cell_stresses(radius, out);
+}
+void XfemModel::nonlocal_cell_stresses(double radius, const HoekBrown& hb,
+                                       std::vector<Eigen::Vector3d>& out,
+                                       std::vector<unsigned char>& can_fail) const
+{
+  impl_->nonlocal_cell_stresses(radius, out, &hb, &can_fail);
 }
 
 int XfemModel::find_cell(const Vec2& p) const

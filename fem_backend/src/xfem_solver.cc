@@ -156,6 +156,13 @@ struct XfemSolver::Cache
 
 namespace
 {
+/// The safety factor of a cell whose averaged stress cannot fail (nonlocal_cell_stresses).
+SafetyFactor holds()
+{
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  return SafetyFactor{inf, inf, inf, FailureMode::none};
+}
+
 bool same_material(const MaterialDef& a, const MaterialDef& b)
 {
   return a.youngs_modulus == b.youngs_modulus && a.poisson_ratio == b.poisson_ratio &&
@@ -420,11 +427,12 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
     if (nonlocal)
     {
       thread_local std::vector<Eigen::Vector3d> s;
-      model->nonlocal_cell_stresses(radius, s);
+      thread_local std::vector<unsigned char> can_fail;
+      model->nonlocal_cell_stresses(radius, hb, s, can_fail);
       for (std::size_t c = 0; c < el.size(); ++c)
       {
         principal[c] = principal_compression(s[c][0], s[c][1], s[c][2]);
-        safety[c] = safety_factor(hb, principal[c]);
+        safety[c] = can_fail[c] ? safety_factor(hb, principal[c]) : holds();
       }
     }
     else
@@ -554,10 +562,13 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   if (nonlocal && path.size() >= 2 && !through(path) && !all_cells_hold(model->elements()))
   {
     thread_local std::vector<Eigen::Vector3d> s;
-    model->nonlocal_cell_stresses(radius, s);
+    thread_local std::vector<unsigned char> can_fail;
+    model->nonlocal_cell_stresses(radius, hb, s, can_fail);
     const auto& el = model->elements();
     for (std::size_t c = 0; c < el.size() && !result.fails_elsewhere; ++c)
     {
+      if (!can_fail[c])
+        continue;
       const PrincipalStress p = principal_compression(s[c][0], s[c][1], s[c][2]);
       result.fails_elsewhere =
           safety_factor(hb, p).value < 1.0 && distance_to_polyline(el[c].centroid, path) > radius;

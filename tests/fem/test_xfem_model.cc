@@ -163,6 +163,48 @@ TEST(XfemModel, BrazilianCentreStressMatchesClosedForm)
               s.y() / (-6 * unit));
 }
 
+TEST(XfemModel, TheAveragesThatCannotFailAreTheOnlyOnesSkipped)
+{
+  // A Brazilian disk loaded to 1.5 times the load that fails its centre in tension: some
+  // averages fail (centre, under the jaws), the sides hold. The filtered call must give every
+  // cell that can fail exactly the full call's average, and must never skip one whose full
+  // average fails (the convex inner set of Hoek-Brown's admissible stresses). At a radius
+  // below the quadrature points (the element rule) nothing may be skipped.
+  const double D = 0.1, t = 0.05;
+  XfemModel model(regular(20, 0.5 * D), rock(), t, CrackDef{});
+  const HoekBrown& hb = model.hoek_brown();
+  const double P = 1.5 * hb.tensile_strength() * M_PI * D * t / 2.0;
+  model.solve({{{0, 0.5 * D}, {0, -P}}, {{0, -0.5 * D}, {0, P}}});
+  for (const double radius : {0.15 * D, 1e-6 * D})
+  {
+    std::vector<Eigen::Vector3d> full, filtered;
+    std::vector<unsigned char> can_fail;
+    model.nonlocal_cell_stresses(radius, full);
+    model.nonlocal_cell_stresses(radius, hb, filtered, can_fail);
+    ASSERT_EQ(can_fail.size(), full.size());
+    std::size_t failing = 0, skipped = 0;
+    for (std::size_t c = 0; c < full.size(); ++c)
+    {
+      const bool fails =
+          safety_factor(hb, principal_compression(full[c][0], full[c][1], full[c][2])).value < 1.0;
+      failing += fails ? 1 : 0;
+      if (!can_fail[c])
+      {
+        ++skipped;
+        EXPECT_FALSE(fails) << "cell " << c << " at radius " << radius;
+      }
+      else
+        EXPECT_EQ(filtered[c], full[c]) << "cell " << c << " at radius " << radius;
+    }
+    EXPECT_GT(failing, 0u) << "the load fails no average: the test would prove nothing";
+    EXPECT_LT(failing, full.size());
+    if (radius > 1e-3 * D)
+      EXPECT_GT(skipped, 0u) << "nothing skipped: the filter saves nothing";
+    else
+      EXPECT_EQ(skipped, 0u) << "a radius below the points must leave every cell's own stress";
+  }
+}
+
 std::vector<PointLoad> balanced_four_loads(double R)
 {
   // Four contact forces in equilibrium (force and moment), not symmetric.

@@ -104,6 +104,7 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
   // Sutherland-Hodgman: clip p by each edge line of q. Points within `tol` of a clip line
   // count as inside, so touching boundaries give a degenerate (zero-area) result, not a gap.
   const std::size_t m = q.n;
+  bool cleaned = false; // has remove_repeats run on the subject yet?
   for (std::size_t j = 0; j < m && n > 0; ++j)
   {
     const Vec2& qj = q.vertices[j];
@@ -111,6 +112,21 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
     const Vec2 a = qj - origin;
     const Vec2 edge = qk - qj;
     const double band = tol * edge.norm(); // tolerance on the unnormalised cross product
+    // A clip line with every point strictly beyond its band leaves the subject as it is (the
+    // pass below would copy it unchanged, with no edge along the line): skip the copy. Most
+    // of q's edges are such lines for a small overlap. The pass's repeat removal is
+    // idempotent, so it is needed only if no pass has run yet.
+    bool all_inside = true;
+    for (std::size_t i = 0; i < n && all_inside; ++i)
+      all_inside = cross(edge, subject[i] - a) > band;
+    if (all_inside)
+    {
+      if (!cleaned)
+        n = remove_repeats(subject, flag, n, tol);
+      cleaned = true;
+      continue;
+    }
+    cleaned = true;
     std::size_t count = 0;
     double ds = cross(edge, subject[0] - a);
     for (std::size_t i = 0; i < n; ++i)

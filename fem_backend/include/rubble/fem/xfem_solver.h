@@ -231,6 +231,15 @@ public:
   /// The full-disk average at every cell centroid (indexed like elements()), integrated over
   /// the quadrature points within `radius` as nonlocal_stress() does.
   void nonlocal_cell_stresses(double radius, std::vector<Eigen::Vector3d>& out) const;
+  /// The same for the cells whose average can fail `hb` only (can_fail[c] = 1; the others get
+  /// can_fail[c] = 0 and their own stress in `out`). A cell's average cannot fail when no
+  /// quadrature point within `radius` of its centroid lies outside the convex inner set of
+  /// Hoek–Brown's admissible stresses, {sigma_3 >= -sigma_t, sigma_1 <= sigma_1f(sigma_3)}:
+  /// the average is a convex combination of those points. So the cells that fail, and which
+  /// fails most, are those of the full call; only the far cells' averaging is saved. (A cell
+  /// none of whose own points is within `radius` is never skipped: its own stress decides.)
+  void nonlocal_cell_stresses(double radius, const HoekBrown& hb, std::vector<Eigen::Vector3d>& out,
+                              std::vector<unsigned char>& can_fail) const;
 
   /// The cell containing `p` (to a tolerance), or -1.
   int find_cell(const Vec2& p) const;
