@@ -3,6 +3,7 @@
 #include "rubble/error.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -1422,6 +1423,12 @@ void apply_override(Context& ctx, toml::table& root, const std::string& spec)
 /// none of these: raw control characters only as tab, LF, CR (toml.io v1.0.0), non-ASCII only
 /// inside strings and comments (bare keys are ASCII), and a backslash only before b t n f r
 /// " \ u U (and, in a multi-line basic string, before whitespace that ends the line).
+/// An ASCII letter or digit, '_', '-' or '+': a character of a bare key or of a number.
+bool word_character(char c)
+{
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
+}
+
 void check_characters(const std::string& text, const std::string& source_name)
 {
   enum class In
@@ -1477,6 +1484,12 @@ void check_characters(const std::string& text, const std::string& source_name)
     case In::code:
       if (c == '#')
         in = In::comment;
+      else if ((c == '"' || c == '\'') && i > 0 && word_character(text[i - 1]))
+        // "0r's" is no string (TOML's strings start after '=', '[', ',', '{', '.' or
+        // whitespace); toml++ would read on past its error as code, into what this check
+        // took for a string's text (found by the fuzz stage: U+00A7 there is UB).
+        fail("a quote inside a bare word (a key or a number cannot contain quotes)",
+             "put '=' or a space before a string, or quote the whole key");
       else if (c == '"')
       {
         in = at(i, "\"\"\"") ? In::multiline_basic : In::basic;

@@ -95,6 +95,32 @@ TEST(SceneReader, AnInvalidEscapeIsRefusedAtItsBackslash)
   EXPECT_EQ(read_scene_string("title = \"\"\"a \\\n  b\"\"\"\n", "s.toml").title, "a b");
 }
 
+TEST(SceneReader, AQuoteInsideABareWordIsRefusedAtTheQuote)
+{
+  // Found by the fuzz stage of CI (tests/fuzz/corpus/scene/scene_toml_unreachable_2.toml):
+  // toml++ 3.3 reads past its error at "0r" as code, where this reader's character check had
+  // taken "'s..." for a literal string, and reaches __builtin_unreachable on U+00A7.
+  for (const char* text :
+       {"issoficient = 0r's\"\u00a72ygon D =) 100 mm\n", "seed = 1\"\u00a7\"\n", "see'd' = 1\n"})
+  {
+    try
+    {
+      read_scene_string(text, "s.toml");
+      ADD_FAILURE() << "accepted: " << text;
+    }
+    catch (const Error& e)
+    {
+      EXPECT_NE(e.problem().find("a quote inside a bare word"), std::string::npos) << e.problem();
+      EXPECT_EQ(e.where().rfind("s.toml:", 0), 0u) << e.where();
+    }
+  }
+  // Quotes that TOML allows stay allowed: after '=', '[', ',', '.' and spaces.
+  const SceneDef s = read_scene_string(
+      "title = 'a'\n[[material]]\nname='b'\n[particles]\nmaterial=\"b\"\n", "s.toml");
+  EXPECT_EQ(s.title, "a");
+  EXPECT_EQ(s.materials.at(0).name, "b");
+}
+
 TEST(SceneReader, ANonAsciiCharacterOutsideStringsIsRefusedAndInsideThemKept)
 {
   // Found by scripts/fuzz: toml++ 3.3 reaches __builtin_unreachable on U+00A7 where it
