@@ -1328,10 +1328,22 @@ std::vector<PathSegment> parse_path(const std::string& path, const std::string& 
   return out;
 }
 
+void check_characters(const std::string& text, const std::string& source_name);
+
 void insert_value(toml::table& t, const std::string& key, const std::string& value)
 {
-  // The value is TOML; a bare word that TOML cannot read is a string.
+  // The value is TOML; a bare word that TOML cannot read is a string. What the character
+  // check refuses TOML cannot read either, and toml++ must not see it (check_characters).
   toml::table parsed;
+  try
+  {
+    check_characters("v = " + value, "--set " + key);
+  }
+  catch (const Error&)
+  {
+    t.insert_or_assign(key, value);
+    return;
+  }
   try
   {
     parsed = toml::parse("v = " + value);
@@ -1448,6 +1460,16 @@ void check_characters(const std::string& text, const std::string& source_name)
     throw Error("TOML syntax: " + what, fix,
                 source_name + ":" + std::to_string(line) + ":" + std::to_string(column));
   };
+  // A multi-line string closes at the last three of a run of up to five quotes at i (one or
+  // two quotes may end its text, as in TOML's """a"""" ): moves i to the run's last quote.
+  auto skip_closing_run = [&](std::size_t& i, char quote)
+  {
+    std::size_t run = 3;
+    while (run < 5 && i + run < text.size() && text[i + run] == quote)
+      ++run;
+    i += run - 1;
+    column += run - 1;
+  };
   // The character after a backslash at i in a basic string: one of TOML's escapes, or (in a
   // multi-line basic string) whitespace of a line-ending backslash.
   auto check_escape = [&](std::size_t i, bool multiline)
@@ -1524,11 +1546,11 @@ void check_characters(const std::string& text, const std::string& source_name)
       if (c == '\\' && i + 1 < text.size() && text[i + 1] != '\n')
         ++i, ++column;
       else if (at(i, "\"\"\""))
-        in = In::code, i += 2, column += 2;
+        in = In::code, skip_closing_run(i, '"');
       break;
     case In::multiline_literal:
       if (at(i, "\'\'\'"))
-        in = In::code, i += 2, column += 2;
+        in = In::code, skip_closing_run(i, '\'');
       break;
     }
   }

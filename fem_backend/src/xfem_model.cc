@@ -1540,13 +1540,18 @@ struct XfemModel::Impl
   /// no point, the cell's own stress: the paper's element rule.
   /// Whether a stress (Pa, tension positive) lies in the convex inner set of Hoek–Brown's
   /// admissible stresses (XfemModel::nonlocal_cell_stresses): inside it, safety_factor() >= 1.
+  /// The set is shrunk by kInnerSetMargin sigma_ci: a weighted mean of points on its boundary
+  /// can leave it by the rounding of the sum (~1e-15 relative), and must not then fail.
   static bool in_convex_admissible(const HoekBrown& hb, const Vec3& s)
   {
+    constexpr double kInnerSetMargin = 1e-12; // relative to sigma_ci; 1000x the rounding
+    const double margin = kInnerSetMargin * hb.sigma_ci;
     const double mean = -0.5 * (s[0] + s[1]);
     const double radius = std::hypot(0.5 * (s[0] - s[1]), s[2]);
     const double s1 = mean + radius, s3 = mean - radius; // compression positive
     const double argument = std::max(hb.m_i * s3 / hb.sigma_ci + 1.0, 0.0);
-    return s3 >= -hb.tensile_strength() && s1 <= s3 + hb.sigma_ci * std::sqrt(argument);
+    return s3 >= -hb.tensile_strength() + margin &&
+           s1 <= s3 + hb.sigma_ci * std::sqrt(argument) - margin;
   }
 
   void nonlocal_cell_stresses(double R, std::vector<Vec3>& out, const HoekBrown* hb = nullptr,
@@ -1579,7 +1584,7 @@ struct XfemModel::Impl
       can_fail->assign(cells.size(), 0);
       for (std::size_t q = 0; q < xq.size(); ++q)
         if (!in_convex_admissible(*hb, sq[q]))
-          for_cells_near(xq[q], R, R,
+          for_cells_near(xq[q], R, R + max_reach, // a margin, as the averaging's search
                          [&](unsigned c)
                          {
                            if ((cell_centroid[c] - xq[q]).squaredNorm() < R2)

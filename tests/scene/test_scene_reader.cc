@@ -119,6 +119,10 @@ TEST(SceneReader, AQuoteInsideABareWordIsRefusedAtTheQuote)
       "title = 'a'\n[[material]]\nname='b'\n[particles]\nmaterial=\"b\"\n", "s.toml");
   EXPECT_EQ(s.title, "a");
   EXPECT_EQ(s.materials.at(0).name, "b");
+  // A multi-line string may end in one or two quotes of its own (""""): the string closes
+  // at the last three, and what follows is code again (found by review).
+  EXPECT_EQ(read_scene_string("title = \"\"\"a\"\"\"\" # say \"hi\"\n", "s.toml").title, "a\"");
+  EXPECT_EQ(read_scene_string("title = '''a''''' # it's Bob's\n", "s.toml").title, "a''");
 }
 
 TEST(SceneReader, ANonAsciiCharacterOutsideStringsIsRefusedAndInsideThemKept)

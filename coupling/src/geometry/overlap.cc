@@ -19,6 +19,12 @@ constexpr unsigned char kOnP = 1, kOnQ = 2, kShared = kOnP | kOnQ;
 std::size_t remove_repeats(Vec2* v, unsigned char* flag, std::size_t n, double tol)
 {
   const double tol2 = tol * tol;
+  // Most polygons have no repeat: find the first one before moving anything.
+  std::size_t first = 1;
+  while (first < n && (v[first] - v[first - 1]).squaredNorm() > tol2)
+    ++first;
+  if (first >= n && (n < 2 || (v[n - 1] - v[0]).squaredNorm() > tol2))
+    return n;
   std::size_t k = 0;
   for (std::size_t i = 0; i < n; ++i)
   {
