@@ -1427,6 +1427,12 @@ void apply_override(Context& ctx, toml::table& root, const std::string& spec)
   }
 }
 
+/// An ASCII letter or digit, '_', '-' or '+': a character of a bare key or of a number.
+bool word_character(char c)
+{
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
+}
+
 /// Refuses what toml++ 3.3 mishandles before it sees it, at the line and column (bytes) of
 /// the character. Reason (found by scripts/fuzz): its parser asserts on a raw control
 /// character where a key starts ("[[\v"), and reaches __builtin_unreachable for some
@@ -1435,12 +1441,6 @@ void apply_override(Context& ctx, toml::table& root, const std::string& spec)
 /// none of these: raw control characters only as tab, LF, CR (toml.io v1.0.0), non-ASCII only
 /// inside strings and comments (bare keys are ASCII), and a backslash only before b t n f r
 /// " \ u U (and, in a multi-line basic string, before whitespace that ends the line).
-/// An ASCII letter or digit, '_', '-' or '+': a character of a bare key or of a number.
-bool word_character(char c)
-{
-  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+';
-}
-
 void check_characters(const std::string& text, const std::string& source_name)
 {
   enum class In

@@ -1535,9 +1535,6 @@ struct XfemModel::Impl
     return wsum > 0.0 ? Vec3(sum / wsum) : Vec3::Zero();
   }
 
-  /// The full-disk average at every cell centroid, integrated over the quadrature points of
-  /// the cells within R (the stresses at the points are computed once per call). If R spans
-  /// no point, the cell's own stress: the paper's element rule.
   /// Whether a stress (Pa, tension positive) lies in the convex inner set of Hoek–Brown's
   /// admissible stresses (XfemModel::nonlocal_cell_stresses): inside it, safety_factor() >= 1.
   /// The set is shrunk by kInnerSetMargin sigma_ci: a weighted mean of points on its boundary
@@ -1554,6 +1551,11 @@ struct XfemModel::Impl
            s1 <= s3 + hb.sigma_ci * std::sqrt(argument) - margin;
   }
 
+  /// The full-disk average at every cell centroid, integrated over the quadrature points of
+  /// the cells within R (the stresses at the points are computed once per call). If R spans
+  /// no point, the cell's own stress: the paper's element rule.
+  /// With `hb`, only the cells within R of a point outside the inner set are averaged
+  /// (XfemModel::nonlocal_cell_stresses).
   void nonlocal_cell_stresses(double R, std::vector<Vec3>& out, const HoekBrown* hb = nullptr,
                               std::vector<unsigned char>* can_fail = nullptr) const
   {
