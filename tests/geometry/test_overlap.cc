@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <utility>
 #include <vector>
 
 namespace rubble
@@ -334,6 +335,74 @@ TEST(Overlap, NearlyParallelEdgesAtTheClipBand)
     EXPECT_GE(boundary_distance(p, v), -kOnBoundaryBands * band) << v.transpose();
     EXPECT_GE(boundary_distance(q, v), -kOnBoundaryBands * band) << v.transpose();
   }
+}
+
+// ---------------------------------------------------------------- separating edges
+
+TEST(EdgeGap, SquaresApartAlongX)
+{
+  const ConvexPolygon p = box(0, 0, 1, 1), q = box(1.5, 0, 2.5, 1);
+  // p's edge 1 runs from (1, 0) to (1, 1); q's edge 3 from (1.5, 1) to (1.5, 0).
+  EXPECT_NEAR(edge_gap(view(p), view(q), 1), 0.5, kExact);
+  EXPECT_NEAR(edge_gap(view(p), view(q), 4 + 3), 0.5, kExact);
+  // p's other edges have q's vertices on their inner side: negative gaps.
+  EXPECT_NEAR(edge_gap(view(p), view(q), 0), -1.0, kExact);
+  EXPECT_NEAR(edge_gap(view(p), view(q), 3), -2.5, kExact);
+  const EdgeGap w = widest_edge_gap(view(p), view(q));
+  EXPECT_NEAR(w.gap, 0.5, kExact);
+  EXPECT_TRUE(w.edge == 1 || w.edge == 7) << w.edge;
+}
+
+TEST(EdgeGap, TrianglesWithOverlappingBoundingBoxes)
+{
+  // x + y <= 1 and x + y >= 1.6: the hypotenuses are 0.6 / sqrt(2) apart.
+  const ConvexPolygon p({{0, 0}, {1, 0}, {0, 1}});
+  const ConvexPolygon q({{1, 1}, {0.6, 1}, {1, 0.6}});
+  for (const auto& [a, b] : {std::pair{&p, &q}, std::pair{&q, &p}})
+    EXPECT_NEAR(widest_edge_gap(view(*a), view(*b)).gap, 0.6 / std::sqrt(2.0), kExact);
+}
+
+TEST(EdgeGap, OverlappingSquaresHaveNoSeparatingEdge)
+{
+  const ConvexPolygon p = box(0, 0, 1, 1), q = box(0.5, 0.25, 1.5, 1.25);
+  // The least negative gap is the shallowest penetration: 0.5 along x (0.75 along y).
+  EXPECT_NEAR(widest_edge_gap(view(p), view(q)).gap, -0.5, kExact);
+}
+
+// The separating axis theorem for convex polygons, against intersect(): a pair with an edge
+// gap wider than the clip band has no overlap, a pair with an overlap has no such edge, and a
+// pair without overlap has an edge whose gap is at least minus the band (touching).
+TEST(EdgeGap, AgreesWithIntersectOnRandomPairs)
+{
+  Random random(77);
+  int apart = 0, overlapping = 0;
+  for (int k = 0; k < kRandomPairs; ++k)
+  {
+    const Pair pq = random_pair(random);
+    const PolygonView p = view(pq.p), q = view(pq.q);
+    const double band = geometry::kOnLineTolerance * pair_scale(pq.p, pq.q);
+    const EdgeGap w = widest_edge_gap(p, q);
+    ASSERT_LT(w.edge, p.n + q.n);
+    ASSERT_EQ(w.gap, edge_gap(p, q, w.edge));
+    const Overlap o = intersect(pq.p, pq.q);
+    if (w.gap > band)
+    {
+      ASSERT_EQ(o.area, 0.0) << "pair " << k << ", gap " << w.gap;
+      ++apart;
+    }
+    if (o.area > 0.0)
+    {
+      ASSERT_LE(w.gap, band) << "pair " << k;
+      ++overlapping;
+    }
+    else
+      ASSERT_GE(w.gap, -band) << "pair " << k << ": apart, but no edge separates";
+    // Swapping the polygons renumbers the edges and keeps the gap.
+    ASSERT_NEAR(widest_edge_gap(q, p).gap, w.gap, band) << "pair " << k;
+  }
+  // Both kinds are common among the pairs drawn; if not, the test tests nothing.
+  EXPECT_GT(apart, kRandomPairs / 20);
+  EXPECT_GT(overlapping, kRandomPairs / 4);
 }
 
 // ---------------------------------------------------------------- random properties

@@ -251,4 +251,36 @@ void intersect(const PolygonView& p, const PolygonView& q, Overlap& out)
     u += origin;
 }
 
+namespace
+{
+/// The gap beyond edge k of `a` (from vertex k to k + 1) of the vertices of `b`.
+double gap_beyond(const PolygonView& a, const PolygonView& b, std::size_t k)
+{
+  const Vec2& from = a.vertices[k];
+  const Vec2 edge = a.vertices[k + 1 == a.n ? 0 : k + 1] - from;
+  // Counter-clockwise: the inside is to the left, where cross(edge, v - from) > 0.
+  double nearest = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < b.n; ++i)
+    nearest = std::max(nearest, cross(edge, b.vertices[i] - from));
+  return -nearest / edge.norm();
+}
+} // namespace
+
+double edge_gap(const PolygonView& p, const PolygonView& q, std::size_t edge)
+{
+  return edge < p.n ? gap_beyond(p, q, edge) : gap_beyond(q, p, edge - p.n);
+}
+
+EdgeGap widest_edge_gap(const PolygonView& p, const PolygonView& q)
+{
+  EdgeGap best{0, -std::numeric_limits<double>::infinity()};
+  for (std::size_t k = 0; k < p.n + q.n; ++k)
+  {
+    const double g = edge_gap(p, q, k);
+    if (g > best.gap)
+      best = {k, g};
+  }
+  return best;
+}
+
 } // namespace rubble

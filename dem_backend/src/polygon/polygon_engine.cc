@@ -2,6 +2,7 @@
 
 #include "rubble/error.h"
 #include "rubble/geometry/convex_hull.h"
+#include "rubble/geometry/tolerances.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,6 +44,16 @@ constexpr double kMaxTimeStepSafety = 0.5;
 /// worker costs some microseconds; the work of 64 particles (their contacts and
 /// integration) about as much as 32. The results do not depend on it (set_threads).
 constexpr std::size_t kMinParticlesPerThread = 32;
+
+/// A pair's remembered separating edge skips its overlap only if its gap exceeds this many
+/// times intersect()'s on-line tolerance (kOnLineTolerance times the larger box diagonal).
+/// Reason: intersect() gives no area for a gap wider than one tolerance; twice more absorbs
+/// the rounding of computing the gap another way, so that the contacts are the same, to the
+/// bit, as without the shortcut.
+constexpr double kSkipGapTolerances = 4.0;
+
+/// No remembered separating edge (pair_edge_).
+constexpr std::uint16_t kNoEdge = 0xffff;
 
 /// [begin, end) of part t of T of n items: contiguous, in order, sizes differing by one.
 inline std::pair<std::size_t, std::size_t> part(std::size_t n, int t, int T)
@@ -474,6 +485,8 @@ bool PolygonEngine::moved_beyond_skin() const
 
 void PolygonEngine::find_candidate_pairs()
 {
+  old_pairs_.swap(pairs_);
+  old_pair_edge_.swap(pair_edge_);
   pairs_.clear();
   small_.clear();
   large_.clear();
@@ -588,10 +601,23 @@ void PolygonEngine::find_candidate_pairs()
         pairs_.push_back(pair_key(std::min(l, j), std::max(l, j)));
     }
   std::sort(pairs_.begin(), pairs_.end());
+
+  // The pairs kept keep their separating edge (both lists are sorted). An edge remembered
+  // for a slot that a fragment took since is only a first guess: any edge whose line
+  // separates the two polygons proves them apart, whichever polygon it came from.
+  pair_edge_.assign(pairs_.size(), kNoEdge);
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k)
+  {
+    while (o < old_pairs_.size() && old_pairs_[o] < pairs_[k])
+      ++o;
+    if (o < old_pairs_.size() && old_pairs_[o] == pairs_[k])
+      pair_edge_[k] = old_pair_edge_[o];
+  }
 }
 
 void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
-                                      Overlap& overlap) const
+                                      Overlap& overlap)
 {
   const double kn = def_.dem.normal_stiffness, kt = def_.dem.tangential_stiffness;
   const bool viscous = def_.effects.viscous_damping.has_value();
@@ -612,9 +638,22 @@ void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::v
     const std::uint32_t j = static_cast<std::uint32_t>(key & 0xffffffffu);
     if (!box_[i].overlaps(box_[j]))
       continue;
-    intersect(world_view(i), world_view(j), overlap);
-    if (!overlap.overlapping())
+    const PolygonView pi = world_view(i), pj = world_view(j);
+    // Most candidate pairs are apart, and stay apart along the same edge for many steps: its
+    // gap (one edge against the other's vertices) is far cheaper than clipping.
+    const double skip_gap = kSkipGapTolerances * geometry::kOnLineTolerance *
+                            std::max(pi.box.diagonal(), pj.box.diagonal());
+    std::uint16_t& edge = pair_edge_[k];
+    if (edge < pi.n + pj.n && edge_gap(pi, pj, edge) > skip_gap)
       continue;
+    intersect(pi, pj, overlap);
+    if (!overlap.overlapping())
+    {
+      const EdgeGap widest = widest_edge_gap(pi, pj);
+      edge = widest.gap > skip_gap ? static_cast<std::uint16_t>(widest.edge) : kNoEdge;
+      continue;
+    }
+    edge = kNoEdge;
     Contact c;
     c.key = key;
     double depth;

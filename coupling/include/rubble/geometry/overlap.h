@@ -72,6 +72,24 @@ inline void intersect(const ConvexPolygon& p, const ConvexPolygon& q, Overlap& o
   intersect(view(p), view(q), out);
 }
 
+/// Separating axes. The edges of p and q are numbered together: edge k < p.n is p's edge from
+/// vertex k to k + 1, edge p.n + k is q's edge k.
+///
+/// The gap along edge `edge`: the smallest distance (length) of the other polygon's vertices
+/// beyond that edge's line, on the outward side. Positive when the line separates p and q;
+/// two convex polygons are apart exactly when some edge gives a positive gap.
+/// @pre edge < p.n + q.n
+double edge_gap(const PolygonView& p, const PolygonView& q, std::size_t edge);
+
+/// The edge (numbered as for edge_gap) whose gap is the largest, and that gap: a separating
+/// edge if the gap is positive.
+struct EdgeGap
+{
+  std::size_t edge = 0;
+  double gap = 0.0; ///< length
+};
+EdgeGap widest_edge_gap(const PolygonView& p, const PolygonView& q);
+
 /// Convenience form that allocates.
 inline Overlap intersect(const ConvexPolygon& p, const ConvexPolygon& q)
 {

@@ -161,6 +161,11 @@ private:
   // Broad phase scratch (kept to avoid allocation).
   std::vector<std::uint32_t> small_, large_, cell_start_, cell_items_, cell_of_;
   std::vector<std::uint64_t> pairs_;
+  /// Per pair of pairs_: the edge (numbered as for edge_gap) that separated it when last
+  /// tested, or none; kept through a rebuild for the pairs that stay.
+  std::vector<std::uint16_t> pair_edge_;
+  std::vector<std::uint64_t> old_pairs_;     ///< rebuild scratch
+  std::vector<std::uint16_t> old_pair_edge_; ///< rebuild scratch
   // Verlet list: pairs_ holds the pairs within skin_ when verlet_position_/_angle_ were taken.
   std::vector<Vec2> verlet_position_;
   std::vector<double> verlet_angle_;
@@ -215,8 +220,9 @@ private:
   };
   std::vector<ThreadScratch> scratch_;
   /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
+  /// Updates pair_edge_ of those pairs (threads work on disjoint ranges).
   void contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
-                         Overlap& overlap) const;
+                         Overlap& overlap);
 };
 
 } // namespace rubble::dem
