@@ -4,7 +4,8 @@
 // damping and takes the same time step).
 //   build/tests/benchmarks/bench_dem --benchmark_out=bench_dem.json
 // BM_DensePile1194_2Threads steps the polygon engine on two threads (set_threads); its
-// rates are per wall-clock second (UseRealTime).
+// rates are per wall-clock second (UseRealTime). BM_DensePile5000 and its two-thread form:
+// the same with 5000 grains, for the cost per particle-step against the number of grains.
 // Reports DEM steps per second, particle-steps per second (items_per_second) and wall time
 // per simulated second.
 #include "rubble/dem/box2d_engine.h"
@@ -49,7 +50,7 @@ std::unique_ptr<DemEngine> dense_pile(int n_particles, int settle_steps, int thr
   return engine;
 }
 
-void run_pile(benchmark::State& state, DemEngine& engine)
+void run_pile(benchmark::State& state, DemEngine& engine, int n_grains)
 {
   const int batch = 100;
   for (auto _ : state)
@@ -62,7 +63,7 @@ void run_pile(benchmark::State& state, DemEngine& engine)
   state.counters["time_step_s"] = engine.time_step();
   state.counters["contacts"] = static_cast<double>(engine.diagnostics().n_contacts);
   state.counters["coordination"] = engine.diagnostics().coordination_number;
-  state.SetItemsProcessed(static_cast<std::int64_t>(steps * 1194));
+  state.SetItemsProcessed(static_cast<std::int64_t>(steps * n_grains));
 }
 } // namespace
 
@@ -70,7 +71,7 @@ static void BM_DensePile1194(benchmark::State& state)
 {
   static std::unique_ptr<DemEngine> engine =
       dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(1194, 20000);
-  run_pile(state, *engine);
+  run_pile(state, *engine, 1194);
 }
 BENCHMARK(BM_DensePile1194)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
@@ -79,15 +80,34 @@ static void BM_DensePile1194_2Threads(benchmark::State& state)
 {
   static std::unique_ptr<DemEngine> engine =
       dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(1194, 20000, 2);
-  run_pile(state, *engine);
+  run_pile(state, *engine, 1194);
 }
 BENCHMARK(BM_DensePile1194_2Threads)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
+
+// The same kind of pile, four times larger (5000 grains): particle-steps per second should
+// stay as at 1194 if the cost is linear in the number of grains. It falls from twice the
+// height: twice the settling steps give about the same coordination number.
+static void BM_DensePile5000(benchmark::State& state)
+{
+  static std::unique_ptr<DemEngine> engine =
+      dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(5000, 40000);
+  run_pile(state, *engine, 5000);
+}
+BENCHMARK(BM_DensePile5000)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+static void BM_DensePile5000_2Threads(benchmark::State& state)
+{
+  static std::unique_ptr<DemEngine> engine =
+      dense_pile<dem::PolygonEngine, dem::PolygonEngineDef>(5000, 40000, 2);
+  run_pile(state, *engine, 5000);
+}
+BENCHMARK(BM_DensePile5000_2Threads)->Unit(benchmark::kMillisecond)->MinTime(3.0)->UseRealTime();
 
 static void BM_DensePile1194_Box2d(benchmark::State& state)
 {
   static std::unique_ptr<DemEngine> engine =
       dense_pile<dem::Box2dEngine, dem::Box2dEngineDef>(1194, 20000);
-  run_pile(state, *engine);
+  run_pile(state, *engine, 1194);
 }
 BENCHMARK(BM_DensePile1194_Box2d)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 

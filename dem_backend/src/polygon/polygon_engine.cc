@@ -5,6 +5,8 @@
 #include "rubble/geometry/tolerances.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
@@ -55,6 +57,14 @@ constexpr double kSkipGapTolerances = 4.0;
 /// No remembered separating edge (pair_edge_).
 constexpr std::uint16_t kNoEdge = 0xffff;
 
+/// Tells the core that this is a spin-wait loop (cheaper for the other hardware thread).
+inline void cpu_relax()
+{
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 /// [begin, end) of part t of T of n items: contiguous, in order, sizes differing by one.
 inline std::pair<std::size_t, std::size_t> part(std::size_t n, int t, int T)
 {
@@ -92,7 +102,7 @@ public:
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
-      ++generation_;
+      generation_.fetch_add(1);
     }
     wake_.notify_all();
     for (std::thread& w : workers_)
@@ -108,40 +118,78 @@ public:
       f(0);
       return;
     }
+    task_ = [](void* c, int t) { (*static_cast<F*>(c))(t); };
+    context_ = &f;
+    pending_.store(n_ - 1);
     {
+      // Under the lock, so that a worker about to block sees the new generation or is
+      // woken; it counts itself in sleeping_ before it takes the lock.
       std::lock_guard<std::mutex> lock(mutex_);
-      task_ = [](void* c, int t) { (*static_cast<F*>(c))(t); };
-      context_ = &f;
-      pending_ = n_ - 1;
-      ++generation_;
+      generation_.fetch_add(1);
     }
-    wake_.notify_all();
+    if (sleeping_.load() > 0)
+      wake_.notify_all();
     f(0);
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return pending_ == 0; });
+    if (!spin_until([this] { return pending_.load() == 0; }))
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      done_.wait(lock, [this] { return pending_.load() == 0; });
+    }
   }
 
 private:
+  /// Waits for `ready` by spinning for up to kSpin, then gives up (false). Reason: a DEM step
+  /// of a thousand grains takes a few hundred microseconds and has three parallel parts; a
+  /// blocking wait costs tens of microseconds per part (measured: two threads were slower than
+  /// one), a spin about one. After kSpin of nothing (the run is in a breakage round, or done)
+  /// the waiter blocks and leaves the core.
+  template <class Ready>
+  static bool spin_until(Ready ready)
+  {
+    constexpr auto kSpin = std::chrono::microseconds(500);
+    if (ready())
+      return true;
+    const auto until = std::chrono::steady_clock::now() + kSpin;
+    for (int k = 1;; ++k)
+    {
+      if (ready())
+        return true;
+      if (k % 64 == 0)
+      {
+        if (std::chrono::steady_clock::now() > until)
+          return ready();
+        std::this_thread::yield(); // now and then, for a machine with fewer free cores
+      }
+      else
+        cpu_relax();
+    }
+  }
+
   void loop(int t)
   {
     std::uint64_t seen = 0;
     for (;;)
     {
-      void (*task)(void*, int);
-      void* context;
+      if (!spin_until([&] { return generation_.load() != seen; }))
       {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return generation_ != seen; });
-        seen = generation_;
-        if (stop_)
-          return;
-        task = task_;
-        context = context_;
+        sleeping_.fetch_add(1);
+        {
+          std::unique_lock<std::mutex> lock(mutex_);
+          wake_.wait(lock, [&] { return generation_.load() != seen; });
+        }
+        sleeping_.fetch_sub(1);
       }
-      task(context, t);
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (--pending_ == 0)
+      seen = generation_.load();
+      if (stop_)
+        return;
+      task_(context_, t);
+      if (pending_.fetch_sub(1) == 1)
+      {
+        // The caller may be blocked (not spinning): wake it under the lock, so that it
+        // cannot miss the notification between its test and its wait.
+        std::lock_guard<std::mutex> lock(mutex_);
         done_.notify_one();
+      }
     }
   }
 
@@ -149,9 +197,10 @@ private:
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  std::uint64_t generation_ = 0;
-  int pending_ = 0;
-  bool stop_ = false;
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> pending_{0};
+  std::atomic<int> sleeping_{0};
+  bool stop_ = false; // written under the lock before the last generation
   void (*task_)(void*, int) = nullptr;
   void* context_ = nullptr;
 };
