@@ -257,6 +257,20 @@ void PolygonEngine::set_threads(int n)
   scratch_.resize(static_cast<std::size_t>(n));
 }
 
+template <class Range>
+void PolygonEngine::for_each_part(Range& range)
+{
+  const std::size_t n = alive_.size();
+  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+    return range(0, static_cast<std::uint32_t>(n));
+  auto task = [&](int t)
+  {
+    const auto [a, b] = part(n, t, threads_);
+    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
+  };
+  pool_->run(task);
+}
+
 // ---------------------------------------------------------------------------------------
 // Particles
 
@@ -501,15 +515,7 @@ void PolygonEngine::update_world_geometry()
       box_[i] = b;
     }
   };
-  const std::size_t n = alive_.size();
-  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
-    return range(0, static_cast<std::uint32_t>(n));
-  auto task = [&](int t)
-  {
-    const auto [a, b] = part(n, t, threads_);
-    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
-  };
-  pool_->run(task);
+  for_each_part(range);
 }
 
 PolygonView PolygonEngine::world_view(std::uint32_t i) const
@@ -859,15 +865,7 @@ void PolygonEngine::integrate()
       angle_[i] += angular_velocity_[i] * dt;
     }
   };
-  const std::size_t n = alive_.size();
-  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
-    return range(0, static_cast<std::uint32_t>(n));
-  auto task = [&](int t)
-  {
-    const auto [a, b] = part(n, t, threads_);
-    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
-  };
-  pool_->run(task);
+  for_each_part(range);
 }
 
 // ---------------------------------------------------------------------------------------
