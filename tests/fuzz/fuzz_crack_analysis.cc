@@ -21,6 +21,7 @@
 //   the boundary (16 bits, fraction of the perimeter), the direction from the inward normal
 //   (byte, -90..90 degrees), the magnitude (byte, fraction of the scale), the spread length
 //   (byte, fraction of half the perimeter; 0 = a point load), and 2 spare bytes.
+#include "fuzz_input.h"
 #include "rubble/backend_registry.h"
 #include "rubble/crack_solver.h"
 #include "rubble/error.h"
@@ -49,25 +50,8 @@ using rubble::Vec2;
 /// defect (a lost piece, a path that leaves the particle) is of the order of the shape itself.
 constexpr double kRelativeTolerance = 1e-9;
 
-struct Bytes
-{
-  const std::uint8_t* data;
-  std::size_t size;
-  std::size_t at = 0;
-  unsigned byte() { return at < size ? data[at++] : 0u; }
-  unsigned word()
-  {
-    const unsigned hi = byte(), lo = byte();
-    return (hi << 8) | lo;
-  }
-  double unit() { return static_cast<double>(word()) / 65536.0; } // [0, 1)
-};
-
-[[noreturn]] void finding(const char* what, double a, double b)
-{
-  std::fprintf(stderr, "finding: %s (%.17g, %.17g)\n", what, a, b);
-  std::abort();
-}
+using rubble::fuzz::Bytes;
+using rubble::fuzz::finding;
 
 bool finite(const Vec2& v)
 {
@@ -163,8 +147,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<Vec2> points;
   for (unsigned k = 0; k < n_points; ++k)
   {
-    const double x = (in.unit() * 2.0 - 1.0) * span;
-    const double y = (in.unit() * 2.0 - 1.0) * span;
+    const double x = in.coordinate(span);
+    const double y = in.coordinate(span);
     points.emplace_back(x, y);
   }
   std::optional<rubble::ConvexPolygon> shape;

@@ -9,6 +9,7 @@
 // exercised at every size), then pairs of 16-bit coordinates in [-1, 1) x scale for the
 // polygons' points (each polygon is the convex hull of its points), then the split line's two
 // points the same way. Missing bytes read as 0.
+#include "fuzz_input.h"
 #include "rubble/error.h"
 #include "rubble/geometry/convex_hull.h"
 #include "rubble/geometry/convex_polygon.h"
@@ -33,24 +34,8 @@ namespace
 /// wrong edge) is of the order of the area itself.
 constexpr double kAreaTolerance = 1e-9;
 
-struct Bytes
-{
-  const std::uint8_t* data;
-  std::size_t size;
-  std::size_t at = 0;
-  unsigned byte() { return at < size ? data[at++] : 0u; }
-  double coordinate(double scale)
-  {
-    const unsigned hi = byte(), lo = byte();
-    return (static_cast<double>((hi << 8) | lo) / 32768.0 - 1.0) * scale;
-  }
-};
-
-[[noreturn]] void finding(const char* what, double a, double b)
-{
-  std::fprintf(stderr, "finding: %s (%.17g, %.17g)\n", what, a, b);
-  std::abort();
-}
+using rubble::fuzz::Bytes;
+using rubble::fuzz::finding;
 
 std::optional<rubble::ConvexPolygon> polygon(Bytes& in, unsigned n, double scale)
 {
