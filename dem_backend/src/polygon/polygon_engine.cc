@@ -49,9 +49,9 @@ constexpr std::size_t kMinParticlesPerThread = 32;
 
 /// A pair's remembered separating edge skips its overlap only if its gap exceeds this many
 /// times intersect()'s on-line tolerance (kOnLineTolerance times the larger box diagonal).
-/// Reason: intersect() gives no area for a gap wider than one tolerance; twice more absorbs
-/// the rounding of computing the gap another way, so that the contacts are the same, to the
-/// bit, as without the shortcut.
+/// Reason: intersect() gives no area for a gap wider than one tolerance; the margin of three
+/// more absorbs the rounding of computing the gap another way, so that the contacts are the
+/// same, to the bit, as without the shortcut.
 constexpr double kSkipGapTolerances = 4.0;
 
 /// No remembered separating edge (pair_edge_).

@@ -219,11 +219,11 @@ private:
     Overlap overlap;
   };
   std::vector<ThreadScratch> scratch_;
-  /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
   /// Calls range(first, last) for contiguous, ordered parts of the slots [0, alive_.size()),
   /// one per thread (a single part without a pool or for few particles).
   template <class Range>
   void for_each_part(Range& range);
+  /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
   /// Updates pair_edge_ of those pairs (threads work on disjoint ranges).
   void contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
                          Overlap& overlap);
