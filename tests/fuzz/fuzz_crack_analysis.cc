@@ -58,15 +58,21 @@ bool finite(const Vec2& v)
   return std::isfinite(v.x()) && std::isfinite(v.y());
 }
 
+double perimeter(const rubble::ConvexPolygon& p)
+{
+  const std::vector<Vec2>& v = p.vertices();
+  double sum = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k)
+    sum += (v[(k + 1) % v.size()] - v[k]).norm();
+  return sum;
+}
+
 /// The point at fraction s of the perimeter (counter-clockwise from vertex 0) and the inward
 /// normal of its edge.
 std::pair<Vec2, Vec2> boundary_point(const rubble::ConvexPolygon& p, double s)
 {
   const std::vector<Vec2>& v = p.vertices();
-  double perimeter = 0.0;
-  for (std::size_t k = 0; k < v.size(); ++k)
-    perimeter += (v[(k + 1) % v.size()] - v[k]).norm();
-  double left = s * perimeter;
+  double left = s * perimeter(p);
   for (std::size_t k = 0; k < v.size(); ++k)
   {
     const Vec2 e = v[(k + 1) % v.size()] - v[k];
@@ -98,8 +104,7 @@ void check_result(const rubble::CrackResult& r, const rubble::ConvexPolygon& sha
       finding("crack path point not finite", p.x(), p.y());
     // Inside the particle, to the tolerance (the tips of a broken particle lie on its
     // boundary).
-    const rubble::ConvexPolygon& s = shape;
-    const std::vector<Vec2>& v = s.vertices();
+    const std::vector<Vec2>& v = shape.vertices();
     for (std::size_t k = 0; k < v.size(); ++k)
     {
       const Vec2 e = v[(k + 1) % v.size()] - v[k];
@@ -166,9 +171,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0; // not a polygon (collinear, too small): ConvexPolygon's contract, tested there
   }
 
-  double perimeter = 0.0;
-  for (std::size_t k = 0; k < shape->n_vertices(); ++k)
-    perimeter += (shape->vertices()[(k + 1) % shape->n_vertices()] - shape->vertices()[k]).norm();
+  const double boundary_length = perimeter(*shape);
   rubble::CrackAnalysisInput input;
   input.id = rubble::ParticleId{0, 0};
   input.shape = &*shape;
@@ -180,7 +183,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto [point, inward] = boundary_point(*shape, in.unit());
     const double angle = (static_cast<double>(in.byte()) - 128.0) / 128.0 * 1.5707963267948966;
     const double magnitude = force_scale * (1.0 + in.byte()) / 256.0;
-    const double length = 0.5 * perimeter * in.byte() / 256.0;
+    const double length = 0.5 * boundary_length * in.byte() / 256.0;
     in.byte();
     in.byte();
     const Vec2 direction(std::cos(angle) * inward.x() - std::sin(angle) * inward.y(),

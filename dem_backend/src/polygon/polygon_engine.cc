@@ -696,8 +696,9 @@ void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::v
     const PolygonView pi = world_view(i), pj = world_view(j);
     // Most candidate pairs are apart, and stay apart along the same edge for many steps: its
     // gap (one edge against the other's vertices) is far cheaper than clipping.
-    const double skip_gap = kSkipGapTolerances * geometry::kOnLineTolerance *
-                            std::max(pi.box.diagonal(), pj.box.diagonal());
+    const double skip_gap =
+        kSkipGapTolerances * geometry::kOnLineTolerance *
+        std::sqrt(std::max(pi.box.extent().squaredNorm(), pj.box.extent().squaredNorm()));
     std::uint16_t& edge = pair_edge_[k];
     if (edge < pi.n + pj.n && edge_gap(pi, pj, edge) > skip_gap)
       continue;
