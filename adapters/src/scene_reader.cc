@@ -945,6 +945,12 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                    "polygon engine only: a fragment lighter than this fraction of the lightest "
                    "intact grain moves with that grain's mass (density scaling), so breakage "
                    "does not shrink the time step; 0: physical masses");
+            d.real("ring_stiffness_ratio", s.dem.ring_stiffness_ratio, kOne, non_negative(),
+                   "polygon engine, rubber ring only: 0, the ring prescribes each boundary "
+                   "particle's velocity (the paper's); > 0, each boundary particle moves by its "
+                   "forces and is tied to the ring's motion by a spring of kappa_ring p t and a "
+                   "critical damper (a compliant ring: neighbours on the ring cannot overlap "
+                   "beyond their force); at most normal_stiffness_ratio");
             d.integer("box2d_velocity_iterations", s.dem.box2d_velocity_iterations, closed(1, 1000),
                       "box2d engine only: velocity iterations of Box2D's contact solver per step");
             d.integer("box2d_position_iterations", s.dem.box2d_position_iterations, closed(1, 1000),
@@ -1195,6 +1201,47 @@ void resolve_stiffness_ratio(const Context& ctx, SceneDef& s)
   s.dem.normal_stiffness = kappa * p * s.dem.thickness;
   if (!ctx.locations.count("dem.tangential_stiffness_n_m"))
     s.dem.tangential_stiffness = s.dem.normal_stiffness;
+}
+
+/// The one confining pressure of the scene's biaxial stages, Pa (0 if it has none).
+double biaxial_pressure(const SceneDef& s)
+{
+  for (const StageDef& st : s.stages)
+    if (st.type == StageType::biaxial_shear)
+      return st.confining_pressure;
+  return 0.0;
+}
+
+/// dem.ring_stiffness_ratio: k_ring = kappa_ring p t, for the polygon engine's rubber ring.
+void resolve_ring_stiffness(const Context& ctx, SceneDef& s)
+{
+  const double kappa = s.dem.ring_stiffness_ratio;
+  if (kappa <= 0.0)
+    return;
+  const std::string here = ctx.location_of("dem.ring_stiffness_ratio");
+  if (s.dem.engine != "polygon")
+    throw Error("dem.ring_stiffness_ratio is a parameter of the polygon engine's ring, but the "
+                "engine is " +
+                    s.dem.engine,
+                "remove dem.ring_stiffness_ratio, or set dem.engine = \"polygon\"", here);
+  if (s.boundary.type != BoundaryType::rubber_ring)
+    throw Error("dem.ring_stiffness_ratio is given, but the boundary is not the rubber ring",
+                "remove dem.ring_stiffness_ratio, or set [boundary] type = \"rubber_ring\"", here);
+  const double p = biaxial_pressure(s);
+  if (p <= 0.0)
+    throw Error("dem.ring_stiffness_ratio is relative to the confining pressure of a "
+                "biaxial_shear stage, and the scene has none",
+                "remove dem.ring_stiffness_ratio (the ring then prescribes the boundary "
+                "particles' velocity)",
+                here);
+  s.dem.ring_stiffness = kappa * p * s.dem.thickness;
+  if (s.dem.ring_stiffness > s.dem.normal_stiffness)
+    throw Error("the ring's stiffness (" + number_text(s.dem.ring_stiffness) +
+                    " N/m) is above the contacts' (" + number_text(s.dem.normal_stiffness) +
+                    " N/m); the time step is set by the contacts",
+                "give dem.ring_stiffness_ratio at most k_n / (p t) = " +
+                    number_text(s.dem.normal_stiffness / (p * s.dem.thickness)),
+                here);
 }
 
 void check_scene(const Context& ctx, const SceneDef& s)
@@ -1614,6 +1661,7 @@ SceneDef read(toml::table& root, Context& ctx, const std::vector<std::string>& o
   // first.
   check_scene(ctx, scene);
   resolve_stiffness_ratio(ctx, scene);
+  resolve_ring_stiffness(ctx, scene);
   scene.source = ctx.file;
   scene.locations = ctx.locations;
   return scene;

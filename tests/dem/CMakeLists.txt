@@ -1,3 +1,4 @@
 rubble_test(test_polygon_engine SOURCES test_polygon_engine.cc LIBS rubble_dem)
 rubble_test(test_biaxial SOURCES test_biaxial.cc LIBS rubble_dem rubble_adapters)
 rubble_test(test_contact_stiffness SOURCES test_contact_stiffness.cc LIBS rubble_dem rubble_adapters)
+rubble_test(test_compliant_ring SOURCES test_compliant_ring.cc LIBS rubble_dem rubble_adapters)

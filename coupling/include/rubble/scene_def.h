@@ -123,6 +123,14 @@ struct DemDef
   /// the lightest intact grain. 0: physical masses (the time step follows the smallest
   /// fragment).
   double fragment_mass_floor = 1.0;
+  /// 1, polygon engine with the rubber ring only: the ring's stiffness as kappa_ring =
+  /// k_ring / (p t), p the confining pressure of the biaxial stages. 0: the ring prescribes
+  /// each boundary particle's velocity (the paper's rigid ring). > 0: each boundary particle
+  /// moves by its forces and is pulled towards an anchor that moves with the ring's velocity
+  /// field, by a spring of k_ring and a critical damper (a compliant ring). The reader sets
+  /// ring_stiffness = kappa_ring p t.
+  double ring_stiffness_ratio = 0.0;
+  double ring_stiffness = 0.0; ///< N/m, k_ring (0: the rigid ring)
   /// Box2D engine only: velocity and position iterations of its contact solver per step
   /// (Box2D's recommended values).
   int box2d_velocity_iterations = 8;

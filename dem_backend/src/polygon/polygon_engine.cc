@@ -224,6 +224,10 @@ PolygonEngine::PolygonEngine(const PolygonEngineDef& def) : def_(def)
           "set dem.tangential_stiffness_n_m, e.g. 2e7 (Table 2)", kWhere);
   require(d.thickness > 0.0, "the thickness must be positive", "set dem.thickness_m", kWhere);
   require(!def_.materials.empty(), "no material is defined", "add a [[material]]", kWhere);
+  require(d.ring_stiffness >= 0.0 && d.ring_stiffness <= d.normal_stiffness,
+          "the ring's stiffness must be between 0 and the contacts' normal stiffness (the time "
+          "step is set by the contacts)",
+          "give dem.ring_stiffness_ratio at most dem.normal_stiffness_ratio", kWhere);
   if (def_.effects.friction)
     set_friction_coefficient(def_.effects.friction->coefficient);
 }
@@ -313,6 +317,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
     vertex_count_.push_back(0);
     box_.emplace_back();
     on_ring_.push_back(0);
+    ring_anchor_.emplace_back(0.0, 0.0);
   }
   on_ring_[i] = 0;
   const MaterialDef& m = def_.materials[static_cast<std::size_t>(def.material)];
@@ -824,6 +829,7 @@ void PolygonEngine::integrate()
 {
   const double alpha = def_.effects.local_damping ? def_.effects.local_damping->coefficient : 0.0;
   const double dt = dt_;
+  const bool compliant = def_.dem.ring_stiffness > 0.0;
   auto range = [&](std::uint32_t first, std::uint32_t last)
   {
     for (std::uint32_t i = first; i < last; ++i)
@@ -834,9 +840,10 @@ void PolygonEngine::integrate()
       {
         Vec2 f = force_[i];
         double t = torque_[i];
-        // The ring carries a boundary particle's whole load: its velocity is prescribed.
+        // The rigid ring carries a boundary particle's whole load: its velocity is
+        // prescribed. The compliant ring adds its spring and damper.
         if (on_ring_[i])
-          f.setZero();
+          f = compliant ? Vec2(f + ring_force(i)) : Vec2::Zero();
         if (alpha > 0.0)
         {
           // Cundall's local damping: oppose the motion with a fraction of the force that
@@ -860,7 +867,12 @@ void PolygonEngine::integrate()
         // was measured to let the boundary grains arch as a stiff hoop: phi_max 10 degrees
         // for 1194 grains at 2 MPa where servo walls give 25; this form gives 26.
         if (on_ring_[i])
-          velocity_[i] = gradient_ * (position_[i] - ring_centre_);
+        {
+          if (!compliant)
+            velocity_[i] = gradient_ * (position_[i] - ring_centre_);
+          else
+            ring_anchor_[i] += gradient_ * (ring_anchor_[i] - ring_centre_) * dt;
+        }
       }
       position_[i] += velocity_[i] * dt;
       angle_[i] += angular_velocity_[i] * dt;
@@ -968,6 +980,15 @@ Mat2 PolygonEngine::stress_sum() const
     // strain whatever their force, and that force acts on nothing (the ring takes it away
     // from both). Counted, it is a hoop force proportional to k_n (measured at 0.5 MPa,
     // kappa = 300, 350 grains: 273 kN on the ring's contacts against 7 kN inside).
+    if (def_.dem.ring_stiffness > 0.0)
+    {
+      // The compliant ring: its spring and damper forces are what acts on the sample from
+      // outside (the contacts between boundary particles are inside it).
+      for (std::uint32_t i : ring_members_)
+        if (alive_[i] && on_ring_[i]) // a removed or re-used slot until the next refresh
+          sum += (position_[i] - ring_centre_) * ring_force(i).transpose();
+      return sum;
+    }
     for (const Contact& c : contacts_)
     {
       const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
@@ -1018,6 +1039,7 @@ AssemblyStress PolygonEngine::assembly_stress() const
 DemDiagnostics PolygonEngine::diagnostics() const
 {
   DemDiagnostics d;
+  const bool compliant = def_.dem.ring_stiffness > 0.0;
   d.cycles = cycles_;
   d.n_contacts = contacts_.size();
   std::size_t n_free = 0;
@@ -1032,7 +1054,7 @@ DemDiagnostics PolygonEngine::diagnostics() const
       // unbalanced.
       Vec2 f = force_[i];
       if (on_ring_[i])
-        f.setZero();
+        f = compliant ? Vec2(f + ring_force(i)) : Vec2::Zero();
       resultant += f.norm();
     }
   // The mean contact force and overlap leave out contacts between two ring particles: their
@@ -1041,7 +1063,7 @@ DemDiagnostics PolygonEngine::diagnostics() const
   std::size_t n_acting = 0;
   for (const Contact& c : contacts_)
   {
-    if (on_ring_[c.key >> 32] && on_ring_[c.key & 0xffffffffu])
+    if (!compliant && on_ring_[c.key >> 32] && on_ring_[c.key & 0xffffffffu])
       continue;
     ++n_acting;
     contact += c.normal_force;
@@ -1061,6 +1083,17 @@ DemDiagnostics PolygonEngine::diagnostics() const
 
 double PolygonEngine::enclosed_area() const
 {
+  if (boundary_ == BoundaryType::rubber_ring && def_.dem.ring_stiffness > 0.0)
+  {
+    std::vector<Vec2> polygon;
+    ring_polygon_now(polygon);
+    if (polygon.size() < 3)
+      return 0.0;
+    double a2 = 0.0;
+    for (std::size_t k = 0; k < polygon.size(); ++k)
+      a2 += cross(polygon[k] - polygon[0], polygon[(k + 1) % polygon.size()] - polygon[0]);
+    return 0.5 * a2;
+  }
   if (boundary_ == BoundaryType::rubber_ring)
   {
     // The ring polygon's area, computed as boundary_state() does, without the solid-area
@@ -1130,9 +1163,18 @@ void PolygonEngine::set_boundary_velocity_gradient(const Mat2& velocity_gradient
   gradient_ = velocity_gradient;
 }
 
+Vec2 PolygonEngine::ring_force(std::uint32_t i) const
+{
+  const double k = def_.dem.ring_stiffness;
+  const Vec2 field = gradient_ * (position_[i] - ring_centre_);
+  return k * (ring_anchor_[i] - position_[i]) -
+         2.0 * std::sqrt(mass_[i] * k) * (velocity_[i] - field);
+}
+
 void PolygonEngine::update_ring()
 {
   steps_since_ring_ = 0;
+  was_on_ring_.assign(on_ring_.begin(), on_ring_.end());
   hull_points_.clear();
   hull_owner_.clear();
   for (std::uint32_t i = 0; i < alive_.size(); ++i)
@@ -1183,6 +1225,20 @@ void PolygonEngine::update_ring()
     m += c * (p + q);
   }
   ring_centre_ = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
+
+  // The compliant ring: a particle that joins it starts with the spring force that balances
+  // its contact forces of the last step, so that joining is smooth.
+  if (def_.dem.ring_stiffness > 0.0)
+  {
+    ring_members_.clear();
+    for (std::uint32_t i = 0; i < alive_.size(); ++i)
+      if (alive_[i] && on_ring_[i])
+      {
+        ring_members_.push_back(i);
+        if (!was_on_ring_[i])
+          ring_anchor_[i] = position_[i] - force_[i] / def_.dem.ring_stiffness;
+      }
+  }
 }
 
 void PolygonEngine::drive_walls()
@@ -1195,6 +1251,24 @@ void PolygonEngine::drive_walls()
   velocity_[walls_[1]] = Vec2((gradient_ * Vec2(right - c.x(), 0.0)).x(), 0.0);
   velocity_[walls_[2]] = Vec2(0.0, (gradient_ * Vec2(0.0, bottom - c.y())).y());
   velocity_[walls_[3]] = Vec2(0.0, (gradient_ * Vec2(0.0, top - c.y())).y());
+}
+
+void PolygonEngine::ring_polygon_now(std::vector<Vec2>& polygon) const
+{
+  polygon.clear();
+  for (std::uint32_t i : ring_owner_)
+    if (alive_[i])
+      polygon.push_back(position_[i]);
+  if (def_.dem.ring_stiffness <= 0.0 || polygon.size() < 3)
+    return; // the rigid ring moves affinely between refreshes: the polygon stays convex
+  // A compliant ring's grains move by their forces between refreshes, and the polygon through
+  // them may turn the wrong way at one: the boundary is their convex envelope.
+  std::vector<std::size_t> hull, order;
+  convex_hull(polygon, hull, order);
+  std::vector<Vec2> points;
+  points.swap(polygon);
+  for (std::size_t h : hull)
+    polygon.push_back(points[h]);
 }
 
 BoundaryState PolygonEngine::boundary_state() const
@@ -1218,9 +1292,7 @@ BoundaryState PolygonEngine::boundary_state() const
   {
     // The polygon through the ring grains' current centres (the grains are those of the
     // last refresh; between refreshes they move with the velocity gradient).
-    for (std::uint32_t i : ring_owner_)
-      if (alive_[i])
-        b.polygon.push_back(position_[i]);
+    ring_polygon_now(b.polygon);
     if (b.polygon.size() < 3)
       return b;
     // Inner particles count whole; boundary particles by their part inside the polygon.

@@ -36,7 +36,11 @@
 ///   the owners of the vertices of the convex envelope of all particles; the boundary is the
 ///   convex polygon through their centres. Each boundary particle's velocity is prescribed,
 ///   in both directions, by the velocity gradient (the homogeneous field v = L (x - c));
-///   its rotation is free;
+///   its rotation is free. With dem.ring_stiffness > 0 (a compliant ring) a boundary particle
+///   moves by its forces instead, plus a spring of that stiffness towards an anchor that moves
+///   with the field and a critical damper on its velocity relative to the field; a particle
+///   joins the ring with its anchor where the spring balances its contact forces, and one that
+///   leaves loses its spring. Neighbours on the ring then overlap only as their forces allow;
 /// - servo walls: four fixed, frictionless rectangles against the assembly's bounding box
 ///   (smooth platens, as in a laboratory biaxial test); each moves along its normal with the
 ///   velocity gradient.
@@ -126,8 +130,12 @@ private:
   void scale_fragment_mass(std::uint32_t i);
   PolygonView world_view(std::uint32_t i) const;
   void update_ring();
+  /// The compliant ring's force on boundary particle i (spring and damper), N.
+  Vec2 ring_force(std::uint32_t i) const;
   void drive_walls();
   double enclosed_area() const;
+  /// The boundary polygon through the ring grains' current centres, counter-clockwise.
+  void ring_polygon_now(std::vector<Vec2>& polygon) const;
   Mat2 stress_sum() const;
 
   PolygonEngineDef def_;
@@ -178,6 +186,11 @@ private:
   BoundaryType boundary_ = BoundaryType::none;
   Mat2 gradient_ = Mat2::Zero();
   std::vector<unsigned char> on_ring_;
+  std::vector<unsigned char> was_on_ring_; ///< update_ring scratch
+  /// Compliant ring (dem.ring_stiffness > 0): per slot, the anchor of a boundary particle's
+  /// spring (m; moves with the ring's field), and the boundary particles.
+  std::vector<Vec2> ring_anchor_;
+  std::vector<std::uint32_t> ring_members_;
   std::vector<Vec2> ring_polygon_;        ///< at the last refresh
   std::vector<std::uint32_t> ring_owner_; ///< the grains at ring_polygon_'s vertices, in order
   Vec2 ring_centre_{0.0, 0.0};
