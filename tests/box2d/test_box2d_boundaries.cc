@@ -4,6 +4,7 @@
 // contact forces on the boundary) equals the Love-Weber sum over all contacts, as the
 // average-stress theorem requires of a static assembly. And impacts are perfectly inelastic
 // (restitution 0).
+#include "interfaces/boundary_stress.h"
 #include "rubble/dem/box2d_engine.h"
 #include "rubble/geometry/particle_generator.h"
 #include "rubble/stage_runner.h"
@@ -45,33 +46,6 @@ SceneDef small_sample_scene(BoundaryType boundary)
   return scene;
 }
 
-/// The Love-Weber sum over all contacts of the last step, -(1/(A t)) sym sum (x_c - x_p) (x) f
-/// over the free particles p and their contacts c, compression positive.
-Mat2 love_weber_all_contacts(const DemEngine& e, double area, double thickness)
-{
-  std::vector<ParticleState> states;
-  e.particle_states(states);
-  std::vector<Vec2> centre(states.size() + 1024, Vec2::Zero());
-  std::vector<unsigned char> free(centre.size(), 0);
-  for (const ParticleState& s : states)
-  {
-    if (s.id.index >= centre.size())
-    {
-      centre.resize(s.id.index + 1, Vec2::Zero());
-      free.resize(s.id.index + 1, 0);
-    }
-    centre[s.id.index] = s.position;
-    free[s.id.index] = s.fixed ? 0 : 1;
-  }
-  std::vector<ContactLoad> loads;
-  e.contact_loads(loads);
-  Mat2 sum = Mat2::Zero();
-  for (const ContactLoad& l : loads)
-    if (free[l.particle.index])
-      sum += (l.point - centre[l.particle.index]) * l.force.transpose();
-  return -0.5 * (sum + sum.transpose()) / (area * thickness);
-}
-
 class Box2dBoundary : public ::testing::TestWithParam<BoundaryType>
 {
 };
@@ -81,13 +55,7 @@ TEST_P(Box2dBoundary, ReachesTheConfiningPressureAndMeasuresItFromTheContactForc
 {
   const SceneDef scene = small_sample_scene(GetParam());
   Box2dEngine e(Box2dEngineDef::from_scene(scene));
-  Random random(5);
-  const auto types = make_shape_types(ShapeDef{}, random);
-  const auto diameters = sample_diameters({{0.035, 0.0}, {0.057, 1.0}}, 60, random);
-  PlacementDef place;
-  place.solid_fraction = 0.35;
-  for (const ConvexPolygon& p : generate_assembly(types, diameters, place, random).particles)
-    e.add_particle({p, 0, {0, 0}, 0});
+  rubble::testing::add_small_sample(e);
   e.set_boundary(GetParam());
   const std::string name =
       GetParam() == BoundaryType::rubber_ring ? "boundary rubber_ring" : "boundary servo_walls";
@@ -115,7 +83,7 @@ TEST_P(Box2dBoundary, ReachesTheConfiningPressureAndMeasuresItFromTheContactForc
   e.step(1);
   const BoundaryState b = e.boundary_state();
   const Mat2 boundary = e.assembly_stress().tensor;
-  const Mat2 all = love_weber_all_contacts(e, b.area, scene.dem.thickness);
+  const Mat2 all = rubble::testing::love_weber_all_contacts(e, b.area, scene.dem.thickness);
   // Reason: with an unbalanced-force ratio below 1e-2 the interior's resultants are 1 % of a
   // mean contact force each; summed over the sample as a random walk, and weighted by their
   // distance to the centre against the boundary's, they come to a few % of the stress.

@@ -1,11 +1,14 @@
 // The polygon engine's compliant rubber ring (dem.ring_stiffness_ratio > 0): each boundary
 // particle is tied to an anchor that moves with the ring's velocity field by a spring and a
 // critical damper. Against mechanics: it imposes the homogeneous field, it holds a steady
-// force at the spring's stiffness (Hooke), a particle joins it without a jolt, and the
-// scene keys resolve and are checked.
+// force at the spring's stiffness (Hooke), a particle joins it without a jolt, a sample it
+// loads to 1 MPa has the springs' stress equal to the Love-Weber sum over all contacts (the
+// average-stress theorem), and the scene keys resolve and are checked.
+#include "interfaces/boundary_stress.h"
 #include "rubble/dem/polygon_engine.h"
 #include "rubble/error.h"
 #include "rubble/io/scene_reader.h"
+#include "rubble/stage_runner.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -184,4 +187,58 @@ TEST(CompliantRing, SceneKeyResolvesAndIsChecked)
   EXPECT_NE(stiff.find("above the contacts'"), std::string::npos) << stiff;
   const std::string no_p = message("[dem]\nring_stiffness_ratio = 10\n" + ring);
   EXPECT_NE(no_p.find("biaxial_shear"), std::string::npos) << no_p;
+}
+
+TEST(CompliantRing, LoadsASampleWhoseContactsCarryTheSpringsStress)
+{
+  // 60 grains compacted and loaded hydrostatically to 1 MPa by the stage runner, as in
+  // `rubble run`. The engine's stress is the springs' and dampers' forces on the ring
+  // particles (the boundary form); in a static assembly the Love-Weber sum over all contacts
+  // must equal it (average-stress theorem), so a wrong sign or a missing force fails here.
+  constexpr double kPressure = 1.0e6; // Pa
+  SceneDef scene;
+  scene.boundary.type = BoundaryType::rubber_ring;
+  scene.dem.normal_stiffness = 2e8;
+  scene.dem.tangential_stiffness = 2e8;
+  scene.dem.ring_stiffness = 100.0 * kPressure * scene.dem.thickness; // kappa_ring = 100
+  scene.effects.friction = FrictionDef{0.5};
+  scene.effects.local_damping = LocalDampingDef{0.7};
+  StageDef compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic_compaction;
+  compaction.strain_rate = 2.0;
+  compaction.target_void_ratio = 0.36;
+  compaction.friction = 0.05;
+  compaction.max_cycles = 40000;
+  StageDef hydrostatic;
+  hydrostatic.name = "hydrostatic";
+  hydrostatic.type = StageType::hydrostatic;
+  hydrostatic.pressure = kPressure;
+  hydrostatic.max_cycles = 60000;
+  scene.stages = {compaction, hydrostatic};
+  PolygonEngine e(PolygonEngineDef::from_scene(scene));
+  rubble::testing::add_small_sample(e);
+  e.set_boundary(BoundaryType::rubber_ring);
+  StageRunner runner(e, scene);
+  std::vector<StageSample> samples;
+  ASSERT_TRUE(runner.run(0, samples).reached) << "compaction";
+  const StageReport hydro = runner.run(1, samples);
+  ASSERT_TRUE(hydro.reached) << "hydrostatic, after " << hydro.cycles << " cycles";
+  // Reason: the stage ends when both principal stresses are within its 1 % tolerance.
+  constexpr double kStageTolerance = 0.01;
+  EXPECT_NEAR(hydro.sigma_1_end, kPressure, kStageTolerance * kPressure);
+  EXPECT_NEAR(hydro.sigma_2_end, kPressure, kStageTolerance * kPressure);
+
+  e.step(1); // one step: assembly_stress and contact_loads of the same step
+  const Mat2 all =
+      rubble::testing::love_weber_all_contacts(e, e.boundary_state().area, scene.dem.thickness);
+  const Mat2 boundary = e.assembly_stress().tensor;
+  // Reason: as the Box2D ring's test (test_box2d_boundaries.cc): the two differ by the
+  // particles' unbalanced forces times their distance to the centre, which the stage's
+  // unbalanced-force tolerance bounds to a few % of the stress.
+  constexpr double kEquilibrium = 0.05;
+  EXPECT_NEAR(all(0, 0), boundary(0, 0), kEquilibrium * kPressure);
+  EXPECT_NEAR(all(1, 1), boundary(1, 1), kEquilibrium * kPressure);
+  EXPECT_NEAR(all(0, 1), boundary(0, 1), kEquilibrium * kPressure);
+  EXPECT_GT(boundary.trace(), 1.5 * kPressure) << "the single step carries the pressure too";
 }
