@@ -35,14 +35,6 @@ const CrackHistory kNoHistory{};
 /// of BE 2 MPa, 400 grains, 29 failed analyses).
 constexpr double kMaxContactWidthFraction = 0.5;
 
-double perimeter(const ConvexPolygon& p)
-{
-  const auto& v = p.vertices();
-  double l = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i)
-    l += (v[(i + 1) % v.size()] - v[i]).norm();
-  return l;
-}
 } // namespace
 
 double Coupler::contact_width(const ContactLoad& load, const MaterialDef& material,
@@ -169,7 +161,7 @@ BreakageRound Coupler::round()
       in.thickness = scene_.dem.thickness;
       in.history = &history(j.id);
       in.loads.clear();
-      const double max_width = kMaxContactWidthFraction * perimeter(shapes[k]);
+      const double max_width = kMaxContactWidthFraction * shapes[k].perimeter();
       for (std::size_t q = j.first_load; q < j.first_load + j.n_loads; ++q)
         in.loads.push_back(
             {body.apply(loads_[q].point), back * loads_[q].force,

@@ -14,10 +14,7 @@ CrackResult ScriptedCrackSolver::analyse(const CrackAnalysisInput& input)
           "set shape, material and history", "ScriptedCrackSolver");
   ++calls_;
   {
-    const auto& v = input.shape->vertices();
-    double perimeter = 0.0;
-    for (std::size_t i = 0; i < v.size(); ++i)
-      perimeter += (v[(i + 1) % v.size()] - v[i]).norm();
+    const double perimeter = input.shape->perimeter();
     std::lock_guard<std::mutex> lock(mutex_);
     for (const PointLoad& l : input.loads)
       longest_load_over_perimeter_ = std::max(longest_load_over_perimeter_, l.length / perimeter);

@@ -52,8 +52,8 @@ struct KFieldPlate
   {
     std::vector<PointLoad> out;
     const double len = 2.0 * S / kSegmentsPerSide;
-    const std::array<Vec2, 4> start{Vec2(-S, -S), Vec2(S, -S), Vec2(S, S), Vec2(-S, S)};
-    const std::array<Vec2, 4> dir{Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0), Vec2(0, -1)};
+    const std::array<Vec2, 4> start{{Vec2(-S, -S), Vec2(S, -S), Vec2(S, S), Vec2(-S, S)}};
+    const std::array<Vec2, 4> dir{{Vec2(1, 0), Vec2(0, 1), Vec2(-1, 0), Vec2(0, -1)}};
     for (int side = 0; side < 4; ++side)
     {
       const Vec2 n(dir[side].y(), -dir[side].x()); // outward (counter-clockwise boundary)

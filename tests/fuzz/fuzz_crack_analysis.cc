@@ -58,21 +58,12 @@ bool finite(const Vec2& v)
   return std::isfinite(v.x()) && std::isfinite(v.y());
 }
 
-double perimeter(const rubble::ConvexPolygon& p)
-{
-  const std::vector<Vec2>& v = p.vertices();
-  double sum = 0.0;
-  for (std::size_t k = 0; k < v.size(); ++k)
-    sum += (v[(k + 1) % v.size()] - v[k]).norm();
-  return sum;
-}
-
 /// The point at fraction s of the perimeter (counter-clockwise from vertex 0) and the inward
 /// normal of its edge.
 std::pair<Vec2, Vec2> boundary_point(const rubble::ConvexPolygon& p, double s)
 {
   const std::vector<Vec2>& v = p.vertices();
-  double left = s * perimeter(p);
+  double left = s * p.perimeter();
   for (std::size_t k = 0; k < v.size(); ++k)
   {
     const Vec2 e = v[(k + 1) % v.size()] - v[k];
@@ -171,7 +162,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0; // not a polygon (collinear, too small): ConvexPolygon's contract, tested there
   }
 
-  const double boundary_length = perimeter(*shape);
+  const double boundary_length = shape->perimeter();
   rubble::CrackAnalysisInput input;
   input.id = rubble::ParticleId{0, 0};
   input.shape = &*shape;

@@ -63,6 +63,7 @@ TEST(ConvexPolygon, SquareProperties)
   expect_vec_near(p.bounding_box().upper, Vec2(a, a), 0.0);
   EXPECT_NEAR(p.circumradius(), a / std::sqrt(2.0), kExact);
   EXPECT_NEAR(p.length_scale(), a * std::sqrt(2.0), kExact);
+  EXPECT_NEAR(p.perimeter(), 4.0 * a, kExact);
 }
 
 TEST(ConvexPolygon, UnitSquare)
@@ -98,6 +99,7 @@ TEST(ConvexPolygon, RightTriangleProperties)
   // Distances from the centroid (1, 2/3): to (0,0) sqrt(13)/3, to (3,0) sqrt(40)/3, to
   // (0,2) 5/3; the largest is sqrt(40)/3.
   EXPECT_NEAR(p.circumradius(), std::sqrt(40.0) / 3.0, kExact);
+  EXPECT_NEAR(p.perimeter(), b + h + std::sqrt(b * b + h * h), kExact);
 }
 
 // Mirroring x -> -x flips the sign of the product moment and keeps the diagonal.

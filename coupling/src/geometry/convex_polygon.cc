@@ -204,6 +204,14 @@ double ConvexPolygon::equivalent_diameter() const noexcept
   return std::sqrt(4.0 * area_ / kPi);
 }
 
+double ConvexPolygon::perimeter() const noexcept
+{
+  double l = 0.0;
+  for (std::size_t i = 0; i < vertices_.size(); ++i)
+    l += (vertices_[(i + 1) % vertices_.size()] - vertices_[i]).norm();
+  return l;
+}
+
 bool ConvexPolygon::contains(const Vec2& p) const
 {
   const double tol = kContainsTolerance * length_scale();

@@ -66,6 +66,8 @@ public:
   double polar_moment() const noexcept { return second_moment_.trace(); }
   /// Diameter of the circle with the same area, sqrt(4 A / pi).
   double equivalent_diameter() const noexcept;
+  /// Length of the boundary, the sum of the edge lengths from vertex 0 on.
+  double perimeter() const noexcept;
   const Box2& bounding_box() const noexcept { return box_; }
   /// Largest distance from the centroid to a vertex.
   double circumradius() const noexcept { return circumradius_; }
