@@ -23,26 +23,9 @@ constexpr double kPressure = 1.0e6; // Pa
 
 SceneDef small_sample_scene(BoundaryType boundary)
 {
-  SceneDef scene;
-  scene.boundary.type = boundary;
-  scene.dem.normal_stiffness = 2e8;
-  scene.dem.tangential_stiffness = 2e8;
-  scene.effects.friction = FrictionDef{0.5};
-  StageDef compaction;
-  compaction.name = "compaction";
-  compaction.type = StageType::isotropic_compaction;
-  compaction.strain_rate = 2.0;
-  compaction.target_void_ratio = 0.36; // as the BD scenes; 60 grains jam near 0.32 in walls
-  compaction.friction = 0.05;
-  compaction.max_cycles = 40000;
-  StageDef hydrostatic;
-  hydrostatic.name = "hydrostatic";
-  hydrostatic.type = StageType::hydrostatic;
-  hydrostatic.pressure = kPressure;
+  SceneDef scene = rubble::testing::small_sample_scene(boundary, kPressure);
   // Box2D's solver residual keeps the unbalanced-force ratio near 5e-3 (README).
-  hydrostatic.unbalanced_force_ratio = 1e-2;
-  hydrostatic.max_cycles = 40000;
-  scene.stages = {compaction, hydrostatic};
+  scene.stages[1].unbalanced_force_ratio = 1e-2;
   return scene;
 }
 

@@ -196,26 +196,10 @@ TEST(CompliantRing, LoadsASampleWhoseContactsCarryTheSpringsStress)
   // particles (the boundary form); in a static assembly the Love-Weber sum over all contacts
   // must equal it (average-stress theorem), so a wrong sign or a missing force fails here.
   constexpr double kPressure = 1.0e6; // Pa
-  SceneDef scene;
-  scene.boundary.type = BoundaryType::rubber_ring;
-  scene.dem.normal_stiffness = 2e8;
-  scene.dem.tangential_stiffness = 2e8;
+  SceneDef scene = rubble::testing::small_sample_scene(BoundaryType::rubber_ring, kPressure);
   scene.dem.ring_stiffness = 100.0 * kPressure * scene.dem.thickness; // kappa_ring = 100
-  scene.effects.friction = FrictionDef{0.5};
   scene.effects.local_damping = LocalDampingDef{0.7};
-  StageDef compaction;
-  compaction.name = "compaction";
-  compaction.type = StageType::isotropic_compaction;
-  compaction.strain_rate = 2.0;
-  compaction.target_void_ratio = 0.36;
-  compaction.friction = 0.05;
-  compaction.max_cycles = 40000;
-  StageDef hydrostatic;
-  hydrostatic.name = "hydrostatic";
-  hydrostatic.type = StageType::hydrostatic;
-  hydrostatic.pressure = kPressure;
-  hydrostatic.max_cycles = 60000;
-  scene.stages = {compaction, hydrostatic};
+  scene.stages[1].max_cycles = 60000;
   PolygonEngine e(PolygonEngineDef::from_scene(scene));
   rubble::testing::add_small_sample(e);
   e.set_boundary(BoundaryType::rubber_ring);

@@ -6,6 +6,7 @@
 
 #include "rubble/dem_engine.h"
 #include "rubble/geometry/particle_generator.h"
+#include "rubble/scene_def.h"
 
 #include <vector>
 
@@ -23,6 +24,32 @@ inline void add_small_sample(DemEngine& e, int count = 60, std::uint64_t seed = 
   place.solid_fraction = 0.35;
   for (const ConvexPolygon& p : generate_assembly(types, diameters, place, random).particles)
     e.add_particle({p, 0, {0, 0}, 0});
+}
+
+/// A scene for the small sample: contacts of 2e8 N/m, friction 0.5, compaction to e = 0.36
+/// (as the BD scenes) at friction 0.05, then hydrostatic loading to `pressure` (Pa). The
+/// caller sets the boundary and what its engine needs (tolerances, damping).
+inline SceneDef small_sample_scene(BoundaryType boundary, double pressure)
+{
+  SceneDef scene;
+  scene.boundary.type = boundary;
+  scene.dem.normal_stiffness = 2e8;
+  scene.dem.tangential_stiffness = 2e8;
+  scene.effects.friction = FrictionDef{0.5};
+  StageDef compaction;
+  compaction.name = "compaction";
+  compaction.type = StageType::isotropic_compaction;
+  compaction.strain_rate = 2.0;
+  compaction.target_void_ratio = 0.36; // as the BD scenes; 60 grains jam near 0.32 in walls
+  compaction.friction = 0.05;
+  compaction.max_cycles = 40000;
+  StageDef hydrostatic;
+  hydrostatic.name = "hydrostatic";
+  hydrostatic.type = StageType::hydrostatic;
+  hydrostatic.pressure = pressure;
+  hydrostatic.max_cycles = 40000;
+  scene.stages = {compaction, hydrostatic};
+  return scene;
 }
 
 /// The Love-Weber sum over all contacts of the last step, -(1/(A t)) sym sum (x_c - x_p) (x) f
