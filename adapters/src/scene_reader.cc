@@ -1166,6 +1166,30 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
 // ---------------------------------------------------------------------------------------
 // Checks across keys, with the location of the key at fault.
 
+/// The confining pressure (Pa) that the stiffness ratio `key` is relative to: that of the
+/// scene's biaxial_shear stages, which must agree; `fix` says what to do instead.
+double ratio_pressure(const SceneDef& s, const std::string& key, const std::string& fix,
+                      const std::string& here)
+{
+  double p = 0.0;
+  for (const StageDef& st : s.stages)
+  {
+    if (st.type != StageType::biaxial_shear)
+      continue;
+    if (p > 0.0 && st.confining_pressure != p)
+      throw Error(key + " needs one confining pressure, but the biaxial stages use " +
+                      number_text(p / 1e6) + " and " + number_text(st.confining_pressure / 1e6) +
+                      " MPa",
+                  fix, here);
+    p = st.confining_pressure;
+  }
+  if (p <= 0.0)
+    throw Error(key + " is relative to the confining pressure of a biaxial_shear stage, and the "
+                      "scene has none",
+                fix, here);
+  return p;
+}
+
 /// dem.normal_stiffness_ratio: k_n = kappa p t with p the confining pressure of the biaxial
 /// stages (which must agree), given instead of dem.normal_stiffness_n_m.
 void resolve_stiffness_ratio(const Context& ctx, SceneDef& s)
@@ -1180,36 +1204,12 @@ void resolve_stiffness_ratio(const Context& ctx, SceneDef& s)
                 "is written at " +
                     ctx.location_of("dem.normal_stiffness_n_m") + ")",
                 here);
-  double p = 0.0;
-  for (std::size_t i = 0; i < s.stages.size(); ++i)
-  {
-    const StageDef& st = s.stages[i];
-    if (st.type != StageType::biaxial_shear)
-      continue;
-    if (p > 0.0 && st.confining_pressure != p)
-      throw Error("dem.normal_stiffness_ratio needs one confining pressure, but the biaxial "
-                  "stages use " +
-                      number_text(p / 1e6) + " and " + number_text(st.confining_pressure / 1e6) +
-                      " MPa",
-                  "give the stiffness in N/m with dem.normal_stiffness_n_m instead", here);
-    p = st.confining_pressure;
-  }
-  if (p <= 0.0)
-    throw Error("dem.normal_stiffness_ratio is relative to the confining pressure of a "
-                "biaxial_shear stage, and the scene has none",
-                "give the stiffness in N/m with dem.normal_stiffness_n_m instead", here);
+  const double p =
+      ratio_pressure(s, "dem.normal_stiffness_ratio",
+                     "give the stiffness in N/m with dem.normal_stiffness_n_m instead", here);
   s.dem.normal_stiffness = kappa * p * s.dem.thickness;
   if (!ctx.locations.count("dem.tangential_stiffness_n_m"))
     s.dem.tangential_stiffness = s.dem.normal_stiffness;
-}
-
-/// The one confining pressure of the scene's biaxial stages, Pa (0 if it has none).
-double biaxial_pressure(const SceneDef& s)
-{
-  for (const StageDef& st : s.stages)
-    if (st.type == StageType::biaxial_shear)
-      return st.confining_pressure;
-  return 0.0;
 }
 
 /// dem.ring_stiffness_ratio: k_ring = kappa_ring p t, for the polygon engine's rubber ring.
@@ -1227,13 +1227,10 @@ void resolve_ring_stiffness(const Context& ctx, SceneDef& s)
   if (s.boundary.type != BoundaryType::rubber_ring)
     throw Error("dem.ring_stiffness_ratio is given, but the boundary is not the rubber ring",
                 "remove dem.ring_stiffness_ratio, or set [boundary] type = \"rubber_ring\"", here);
-  const double p = biaxial_pressure(s);
-  if (p <= 0.0)
-    throw Error("dem.ring_stiffness_ratio is relative to the confining pressure of a "
-                "biaxial_shear stage, and the scene has none",
-                "remove dem.ring_stiffness_ratio (the ring then prescribes the boundary "
-                "particles' velocity)",
-                here);
+  const double p = ratio_pressure(s, "dem.ring_stiffness_ratio",
+                                  "remove dem.ring_stiffness_ratio (the ring then prescribes the "
+                                  "boundary particles' velocity)",
+                                  here);
   s.dem.ring_stiffness = kappa * p * s.dem.thickness;
   if (s.dem.ring_stiffness > s.dem.normal_stiffness)
     throw Error("the ring's stiffness (" + number_text(s.dem.ring_stiffness) +

@@ -187,6 +187,10 @@ TEST(CompliantRing, SceneKeyResolvesAndIsChecked)
   EXPECT_NE(stiff.find("above the contacts'"), std::string::npos) << stiff;
   const std::string no_p = message("[dem]\nring_stiffness_ratio = 10\n" + ring);
   EXPECT_NE(no_p.find("biaxial_shear"), std::string::npos) << no_p;
+  const std::string two =
+      message("[dem]\nring_stiffness_ratio = 10\n" + ring + shear +
+              "[[stage]]\ntype = \"biaxial_shear\"\nconfining_pressure_mpa = 4\n");
+  EXPECT_NE(two.find("one confining pressure"), std::string::npos) << two;
 }
 
 TEST(CompliantRing, LoadsASampleWhoseContactsCarryTheSpringsStress)

@@ -971,15 +971,6 @@ Mat2 PolygonEngine::stress_sum() const
   Mat2 sum = Mat2::Zero();
   if (boundary_ == BoundaryType::rubber_ring)
   {
-    // The stress the ring applies: sum over boundary particles p of (x_p - c) (x) R_p, with
-    // R_p = -f_p the ring's reaction (it balances the contact force f_p on p, which the ring
-    // takes away in integrate()). In equilibrium this equals the Love-Weber sum over the
-    // contacts of the free particles; it is used because it is what the ring does, also while
-    // the sample moves. f_p counts only contacts with particles off the ring: two boundary
-    // particles both move as the ring prescribes, so their overlap grows with the imposed
-    // strain whatever their force, and that force acts on nothing (the ring takes it away
-    // from both). Counted, it is a hoop force proportional to k_n (measured at 0.5 MPa,
-    // kappa = 300, 350 grains: 273 kN on the ring's contacts against 7 kN inside).
     if (def_.dem.ring_stiffness > 0.0)
     {
       // The compliant ring: its spring and damper forces are what acts on the sample from
@@ -989,6 +980,15 @@ Mat2 PolygonEngine::stress_sum() const
           sum += (position_[i] - ring_centre_) * ring_force(i).transpose();
       return sum;
     }
+    // The stress the rigid ring applies: sum over boundary particles p of (x_p - c) (x) R_p, with
+    // R_p = -f_p the ring's reaction (it balances the contact force f_p on p, which the ring
+    // takes away in integrate()). In equilibrium this equals the Love-Weber sum over the
+    // contacts of the free particles; it is used because it is what the ring does, also while
+    // the sample moves. f_p counts only contacts with particles off the ring: two boundary
+    // particles both move as the ring prescribes, so their overlap grows with the imposed
+    // strain whatever their force, and that force acts on nothing (the ring takes it away
+    // from both). Counted, it is a hoop force proportional to k_n (measured at 0.5 MPa,
+    // kappa = 300, 350 grains: 273 kN on the ring's contacts against 7 kN inside).
     for (const Contact& c : contacts_)
     {
       const std::uint32_t i = static_cast<std::uint32_t>(c.key >> 32);
@@ -1174,7 +1174,9 @@ Vec2 PolygonEngine::ring_force(std::uint32_t i) const
 void PolygonEngine::update_ring()
 {
   steps_since_ring_ = 0;
-  was_on_ring_.assign(on_ring_.begin(), on_ring_.end());
+  const bool compliant = def_.dem.ring_stiffness > 0.0;
+  if (compliant) // who joins the ring at this refresh
+    was_on_ring_.assign(on_ring_.begin(), on_ring_.end());
   hull_points_.clear();
   hull_owner_.clear();
   for (std::uint32_t i = 0; i < alive_.size(); ++i)
@@ -1228,7 +1230,7 @@ void PolygonEngine::update_ring()
 
   // The compliant ring: a particle that joins it starts with the spring force that balances
   // its contact forces of the last step, so that joining is smooth.
-  if (def_.dem.ring_stiffness > 0.0)
+  if (compliant)
   {
     ring_members_.clear();
     for (std::uint32_t i = 0; i < alive_.size(); ++i)
