@@ -263,13 +263,46 @@ TrajectoryFrame trajectory_frame_of(const DemEngine& dem, int stage, double axia
 }
 } // namespace
 
+/// The state of a run between its stages (Simulation::start() to finish()).
+struct Simulation::Running
+{
+  std::chrono::steady_clock::time_point start;
+  RunReport report;
+  std::unique_ptr<CrackSolver> crack;
+  std::unique_ptr<DemEngine> dem;
+  std::unique_ptr<StageRunner> runner;
+  std::unique_ptr<Coupler> coupler;
+  std::vector<ParticleId> original; ///< the generated grains' ids, sorted
+  std::size_t next = 0;             ///< the next stage to run
+  bool broken = false;              ///< a stage was interrupted: the state is not usable
+  bool finished = false;            ///< finish() has moved the report out
+};
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+
+namespace
+{
+std::vector<ParticleId> free_ids(const DemEngine& dem)
+{
+  std::vector<ParticleState> states;
+  dem.particle_states(states);
+  std::vector<ParticleId> ids;
+  for (const ParticleState& st : states)
+    if (!st.fixed)
+      ids.push_back(st.id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+} // namespace
+
 RunReport Simulation::run(const ProgressFn& progress)
 {
-  check();
-  const auto start = std::chrono::steady_clock::now();
-  RunReport report;
   if (scene_.specimen)
   {
+    check();
+    const auto start = std::chrono::steady_clock::now();
+    RunReport report;
     std::unique_ptr<CrackSolver> solver = registry_.make_crack_solver(scene_);
     report.crack_solver_built = true;
     report.specimen = run_specimen(scene_, *solver,
@@ -282,6 +315,25 @@ RunReport Simulation::run(const ProgressFn& progress)
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
   }
+  start(progress);
+  while (!stages_done())
+    run_stage(progress);
+  return finish();
+}
+
+void Simulation::start(const ProgressFn& progress)
+{
+  if (scene_.specimen)
+    throw Error("a specimen scene has no loading stages to run one by one",
+                "run it whole (Simulation::run, rubble.run)", scene_.source);
+  if (running_)
+    throw Error("this simulation has already started", "make a new Simulation to run again",
+                scene_.source);
+  check();
+  running_ = std::make_unique<Running>();
+  Running& r = *running_;
+  r.start = std::chrono::steady_clock::now();
+  RunReport& report = r.report;
   const int n_stages = static_cast<int>(scene_.stages.size());
   if (progress)
     progress(RunProgress{"generating particles", 0, n_stages, 0.0, nullptr, 0.0});
@@ -292,123 +344,169 @@ RunReport Simulation::run(const ProgressFn& progress)
     progress(RunProgress{"generating particles", 0, n_stages, 1.0, nullptr, 0.0});
 
   // Only what the scene declares is built.
-  std::unique_ptr<CrackSolver> crack;
   if (needs_crack_solver())
   {
-    crack = registry_.make_crack_solver(scene_);
+    r.crack = registry_.make_crack_solver(scene_);
     report.crack_solver_built = true;
   }
-  if (needs_dem())
+  if (!needs_dem())
+    return;
+  r.dem = registry_.make_dem_engine(scene_);
+  r.dem->set_threads(threads_);
+  report.dem_built = true;
+  const ParticleSet& set = report.particles;
+  for (std::size_t i = 0; i < set.shapes.size(); ++i)
+    r.dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
+  r.dem->set_boundary(scene_.boundary.type);
+  r.runner = std::make_unique<StageRunner>(*r.dem, scene_);
+  if (r.crack)
   {
-    std::unique_ptr<DemEngine> dem = registry_.make_dem_engine(scene_);
-    dem->set_threads(threads_);
-    report.dem_built = true;
-    const ParticleSet& set = report.particles;
-    for (std::size_t i = 0; i < set.shapes.size(); ++i)
-      dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
-    dem->set_boundary(scene_.boundary.type);
-    StageRunner runner(*dem, scene_);
-    std::unique_ptr<Coupler> coupler;
-    if (crack)
+    r.coupler = std::make_unique<Coupler>(*r.dem, *r.crack, scene_, threads_);
+    r.runner->set_coupler(r.coupler.get());
+  }
+  r.original = free_ids(*r.dem);
+}
+
+Simulation::Running& Simulation::running(const char* what)
+{
+  if (!running_)
+    throw Error(std::string("Simulation::") + what + " before start()",
+                "call start() first (run() does it all)", scene_.source);
+  if (running_->finished)
+    throw Error(std::string("Simulation::") + what + " after finish()",
+                "make a new Simulation to run again", scene_.source);
+  if (running_->broken)
+    throw Error("this simulation's last stage was interrupted, so its state is not usable",
+                "make a new Simulation to run again", scene_.source);
+  return *running_;
+}
+
+bool Simulation::stages_done() const
+{
+  return !running_ || running_->next >= scene_.stages.size();
+}
+
+std::size_t Simulation::next_stage() const
+{
+  return running_ ? running_->next : 0;
+}
+
+const DemEngine* Simulation::engine() const
+{
+  return running_ ? running_->dem.get() : nullptr;
+}
+
+const RunReport* Simulation::report_so_far() const
+{
+  return running_ ? &running_->report : nullptr;
+}
+
+const StageReport& Simulation::run_stage(const ProgressFn& progress)
+{
+  Running& r = running("run_stage()");
+  if (r.next >= scene_.stages.size())
+    throw Error("all " + std::to_string(scene_.stages.size()) + " stages have run",
+                "call finish() for the report", scene_.source);
+  const std::size_t k = r.next;
+  RunReport& report = r.report;
+  DemEngine& dem = *r.dem;
+  const int n_stages = static_cast<int>(scene_.stages.size());
+  // Force networks of a shear stage, when its axial strain first reaches each of the
+  // requested strains.
+  std::size_t next = 0;
+  std::vector<double> wanted = scene_.output.force_network_strains;
+  std::sort(wanted.begin(), wanted.end());
+  const OutputDef& o = scene_.output;
+  double next_frame = 0.0; // axial strain of the next trajectory frame
+  double last_strain = -1.0;
+  std::map<ParticleId, double> areas_by_id;
+  auto on_sample = [&](const StageSample& x)
+  {
+    if (scene_.stages[k].type != StageType::biaxial_shear)
+      return;
+    const int stage = static_cast<int>(k);
+    last_strain = x.axial_strain;
+    if (!o.sub_circle_radii.empty())
+      report.sub_circles.push_back(sub_circles_of(dem, stage, x.axial_strain, o.sub_circle_radii,
+                                                  scene_.dem.thickness, areas_by_id));
+    if (o.trajectory_strain_step > 0.0 && x.axial_strain >= next_frame)
     {
-      coupler = std::make_unique<Coupler>(*dem, *crack, scene_, threads_);
-      runner.set_coupler(coupler.get());
+      report.trajectory_frames.push_back(trajectory_frame_of(dem, stage, x.axial_strain));
+      while (next_frame <= x.axial_strain)
+        next_frame += o.trajectory_strain_step;
     }
-    auto free_ids = [&]
+    if (next < wanted.size() && x.axial_strain >= wanted[next])
     {
-      std::vector<ParticleState> states;
-      dem->particle_states(states);
-      std::vector<ParticleId> ids;
-      for (const ParticleState& st : states)
-        if (!st.fixed)
-          ids.push_back(st.id);
-      std::sort(ids.begin(), ids.end());
-      return ids;
-    };
-    const std::vector<ParticleId> original = free_ids();
-    for (std::size_t k = 0; k < scene_.stages.size(); ++k)
-    {
-      // Force networks of a shear stage, when its axial strain first reaches each of the
-      // requested strains.
-      std::size_t next = 0;
-      std::vector<double> wanted = scene_.output.force_network_strains;
-      std::sort(wanted.begin(), wanted.end());
-      const OutputDef& o = scene_.output;
-      double next_frame = 0.0; // axial strain of the next trajectory frame
-      double last_strain = -1.0;
-      std::map<ParticleId, double> areas_by_id;
-      auto on_sample = [&](const StageSample& x)
-      {
-        if (scene_.stages[k].type != StageType::biaxial_shear)
-          return;
-        const int stage = static_cast<int>(k);
-        last_strain = x.axial_strain;
-        if (!o.sub_circle_radii.empty())
-          report.sub_circles.push_back(sub_circles_of(
-              *dem, stage, x.axial_strain, o.sub_circle_radii, scene_.dem.thickness, areas_by_id));
-        if (o.trajectory_strain_step > 0.0 && x.axial_strain >= next_frame)
-        {
-          report.trajectory_frames.push_back(trajectory_frame_of(*dem, stage, x.axial_strain));
-          while (next_frame <= x.axial_strain)
-            next_frame += o.trajectory_strain_step;
-        }
-        if (next < wanted.size() && x.axial_strain >= wanted[next])
-        {
-          while (next < wanted.size() && x.axial_strain >= wanted[next])
-            ++next;
-          report.networks.push_back(network_of(*dem, coupler.get(), original, x));
-        }
-      };
-      auto stage_progress = [&](const std::string& name, double f)
-      {
-        if (progress)
-          progress(RunProgress{name, static_cast<int>(k) + 1, n_stages, f,
-                               report.samples.empty() ? nullptr : &report.samples.back(),
-                               dem->time_step()});
-      };
-      report.stages.push_back(
-          runner.run(static_cast<int>(k), report.samples, stage_progress, on_sample));
-      const StageReport& done = report.stages.back();
-      const StageDef& def = scene_.stages[k];
-      char text[240];
-      if (!done.reached)
-      {
-        std::snprintf(text, sizeof text,
-                      "stage %zu (%s) stopped at its cycle cap, max_cycles = %lld, without "
-                      "reaching its target",
-                      k + 1, done.name.c_str(), static_cast<long long>(def.max_cycles));
-        report.warnings.push_back(text);
-      }
-      if (def.type == StageType::biaxial_shear && done.inertial_number > kQuasiStaticInertialNumber)
-      {
-        std::snprintf(text, sizeof text,
-                      "stage %zu (%s) sheared at an inertial number I = %.3g, above the "
-                      "quasi-static limit %.0e: its response depends on the rate",
-                      k + 1, done.name.c_str(), done.inertial_number, kQuasiStaticInertialNumber);
-        report.warnings.push_back(text);
-      }
-      // The trajectories end with the stage.
-      if (o.trajectory_strain_step > 0.0 && !report.trajectory_frames.empty() &&
-          report.trajectory_frames.back().stage == static_cast<int>(k) &&
-          report.trajectory_frames.back().axial_strain < last_strain)
-        report.trajectory_frames.push_back(
-            trajectory_frame_of(*dem, static_cast<int>(k), last_strain));
+      while (next < wanted.size() && x.axial_strain >= wanted[next])
+        ++next;
+      report.networks.push_back(network_of(dem, r.coupler.get(), r.original, x));
     }
+  };
+  auto stage_progress = [&](const std::string& name, double f)
+  {
+    if (progress)
+      progress(RunProgress{name, static_cast<int>(k) + 1, n_stages, f,
+                           report.samples.empty() ? nullptr : &report.samples.back(),
+                           dem.time_step()});
+  };
+  r.broken = true; // until the stage has run to its end
+  report.stages.push_back(
+      r.runner->run(static_cast<int>(k), report.samples, stage_progress, on_sample));
+  r.broken = false;
+  ++r.next;
+  const StageReport& done = report.stages.back();
+  const StageDef& def = scene_.stages[k];
+  char text[240];
+  if (!done.reached)
+  {
+    std::snprintf(text, sizeof text,
+                  "stage %zu (%s) stopped at its cycle cap, max_cycles = %lld, without "
+                  "reaching its target",
+                  k + 1, done.name.c_str(), static_cast<long long>(def.max_cycles));
+    report.warnings.push_back(text);
+  }
+  if (def.type == StageType::biaxial_shear && done.inertial_number > kQuasiStaticInertialNumber)
+  {
+    std::snprintf(text, sizeof text,
+                  "stage %zu (%s) sheared at an inertial number I = %.3g, above the "
+                  "quasi-static limit %.0e: its response depends on the rate",
+                  k + 1, done.name.c_str(), done.inertial_number, kQuasiStaticInertialNumber);
+    report.warnings.push_back(text);
+  }
+  // The trajectories end with the stage.
+  if (o.trajectory_strain_step > 0.0 && !report.trajectory_frames.empty() &&
+      report.trajectory_frames.back().stage == static_cast<int>(k) &&
+      report.trajectory_frames.back().axial_strain < last_strain)
+    report.trajectory_frames.push_back(trajectory_frame_of(dem, static_cast<int>(k), last_strain));
+  return done;
+}
+
+RunReport Simulation::finish()
+{
+  Running& r = running("finish()");
+  if (r.next < scene_.stages.size())
+    throw Error("finish() with " + std::to_string(scene_.stages.size() - r.next) +
+                    " stages still to run",
+                "call run_stage() until stages_done()", scene_.source);
+  RunReport report = std::move(r.report);
+  if (r.dem)
+  {
+    DemEngine& dem = *r.dem;
     std::vector<ParticleState> states;
-    dem->particle_states(states);
+    dem.particle_states(states);
     for (const ParticleState& st : states)
       if (!st.fixed)
       {
-        report.final_shapes.push_back(dem->shape(st.id));
+        report.final_shapes.push_back(dem.shape(st.id));
         report.final_material.push_back(st.material);
         report.final_fragment.push_back(
-            std::binary_search(original.begin(), original.end(), st.id) ? 0 : 1);
+            std::binary_search(r.original.begin(), r.original.end(), st.id) ? 0 : 1);
       }
-    mark_later_breakage(report.networks, free_ids());
-    if (coupler)
+    mark_later_breakage(report.networks, free_ids(dem));
+    if (r.coupler)
     {
-      report.breakage = coupler->totals();
-      report.n_cracked = coupler->n_cracked();
+      report.breakage = r.coupler->totals();
+      report.n_cracked = r.coupler->n_cracked();
       if (report.breakage.failed_analyses > 0)
         report.warnings.push_back(
             std::to_string(report.breakage.failed_analyses) +
@@ -416,13 +514,13 @@ RunReport Simulation::run(const ProgressFn& progress)
             "were for that round (summary.json crack_analyses_failed); the first: " +
             report.breakage.first_failure);
     }
-    report.dem_substitutions = dem->substitutions(); // after the boundary is built
-    report.dem_cycles = dem->diagnostics().cycles;
-    report.time_step = dem->time_step();
+    report.dem_substitutions = dem.substitutions(); // after the boundary is built
+    report.dem_cycles = dem.diagnostics().cycles;
+    report.time_step = dem.time_step();
   }
-
   report.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+  r.finished = true; // the report has been moved out
   return report;
 }
 

@@ -10,6 +10,12 @@
     r = solver.analyse(polygon, [((0, 0.02), (0, -8e5)), ((0, -0.02), (0, 8e5))])
     r["outcome"], r["path"], r["pieces"]
 
+    sim = rubble.Simulation(scene)       # stage by stage
+    while not sim.done:
+        sim.step()
+        sim.particles()["position"], sim.last_sample["void_ratio"]
+    result = sim.finish(out="runs/stepped")
+
 Errors in scenes raise rubble.Error, whose message starts with file:line:column (or
 "--set key=value" for an override). See help(rubble.run), help(rubble.Scene.load),
 help(rubble.CrackSolver.analyse).
@@ -20,6 +26,7 @@ from ._rubble import (  # noqa: F401
     Error,
     Material,
     Scene,
+    Simulation,
     __version__,
     box2d_version,
     crack_solvers,
@@ -34,6 +41,7 @@ __all__ = [
     "Error",
     "Material",
     "Scene",
+    "Simulation",
     "box2d_version",
     "crack_solvers",
     "deal_ii_version",

@@ -230,8 +230,10 @@ py::dict specimen_of(const SpecimenReport& s)
   return d;
 }
 
-/// Runs `simulation` with the GIL released, polling for Ctrl-C and calling `progress`.
-RunReport run_released(Simulation& simulation, const py::object& progress)
+/// Calls `work(poll)` with the GIL released; `poll`, the run's progress function, takes the
+/// GIL at most every kPollSeconds to look for Ctrl-C and to call the user's `progress`.
+template <class Work>
+auto released(const py::object& progress, Work work)
 {
   using Clock = std::chrono::steady_clock;
   Clock::time_point last = Clock::now();
@@ -249,42 +251,44 @@ RunReport run_released(Simulation& simulation, const py::object& progress)
                         py::arg("n_stages") = p.n_stages, py::arg("fraction") = p.fraction));
   };
   py::gil_scoped_release release;
-  return simulation.run(poll);
+  return work(ProgressFn(poll));
 }
 
-py::dict run_scene(const Scene& scene, py::object out, bool force, int threads,
-                   const py::object& progress)
+/// Where a run writes: `out`, or without it a private temporary folder that is removed once
+/// the summary has been read (when this object goes).
+struct OutputPlace
 {
-  // Without `out`: a private temporary folder, removed once the summary is read.
-  std::string out_dir;
+  std::string dir;
   fs::path temporary;
-  if (out.is_none())
+  OutputPlace(const py::object& out, const std::string& scene_path, bool force)
   {
-    static std::atomic<int> counter{0};
-    temporary = fs::temp_directory_path() /
-                ("rubble-py-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    fs::remove_all(temporary);
-    fs::create_directories(temporary);
-    out_dir = (temporary / "run").string();
-  }
-  else
-    out_dir = py::str(out).cast<std::string>();
-  struct Cleanup
-  {
-    fs::path p;
-    ~Cleanup()
+    if (out.is_none())
     {
-      std::error_code ec;
-      if (!p.empty())
-        fs::remove_all(p, ec);
+      static std::atomic<int> counter{0};
+      temporary = fs::temp_directory_path() /
+                  ("rubble-py-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+      fs::remove_all(temporary);
+      fs::create_directories(temporary);
+      dir = (temporary / "run").string();
     }
-  } cleanup{temporary};
+    else
+      dir = py::str(out).cast<std::string>();
+    io::check_output_folder(dir, scene_path, force);
+  }
+  OutputPlace(const OutputPlace&) = delete;
+  OutputPlace& operator=(const OutputPlace&) = delete;
+  ~OutputPlace()
+  {
+    std::error_code ec;
+    if (!temporary.empty())
+      fs::remove_all(temporary, ec);
+  }
+};
 
-  io::check_output_folder(out_dir, scene.path, force);
-  Simulation simulation(scene.def, registry(), threads);
-  simulation.check();
-  io::StagedOutput staged(out_dir, scene.path, force);
-  const RunReport report = run_released(simulation, progress);
+/// Writes `report` as `rubble run` does (all or nothing) and returns rubble.run's dict.
+py::dict write_report(const Scene& scene, const RunReport& report, const OutputPlace& place,
+                      io::StagedOutput& staged)
+{
   std::vector<std::string> warnings = report.warnings;
   std::string text;
   {
@@ -295,10 +299,10 @@ py::dict run_scene(const Scene& scene, py::object out, bool force, int threads,
                         : io::write_results(scene.def, report, info, staged);
     warnings.insert(warnings.end(), w.begin(), w.end());
     staged.commit();
-    text = io::key_results(scene.def, report, out_dir);
+    text = io::key_results(scene.def, report, place.dir);
   }
   py::dict result;
-  std::ifstream f(fs::path(out_dir) / "summary.json");
+  std::ifstream f(fs::path(place.dir) / "summary.json");
   std::stringstream json_text;
   json_text << f.rdbuf();
   result["summary"] = py::module_::import("json").attr("loads")(json_text.str());
@@ -306,9 +310,158 @@ py::dict run_scene(const Scene& scene, py::object out, bool force, int threads,
   result["specimen"] = report.specimen ? py::object(specimen_of(*report.specimen)) : py::none();
   result["warnings"] = warnings;
   result["text"] = text;
-  result["out"] = temporary.empty() ? py::object(py::str(out_dir)) : py::none();
+  result["out"] = place.temporary.empty() ? py::object(py::str(place.dir)) : py::none();
   return result;
 }
+
+py::dict run_scene(const Scene& scene, const py::object& out, bool force, int threads,
+                   const py::object& progress)
+{
+  const OutputPlace place(out, scene.path, force);
+  Simulation simulation(scene.def, registry(), threads);
+  simulation.check();
+  io::StagedOutput staged(place.dir, scene.path, force);
+  const RunReport report =
+      released(progress, [&](const ProgressFn& poll) { return simulation.run(poll); });
+  return write_report(scene, report, place, staged);
+}
+
+py::dict stage_report_of(const StageReport& r)
+{
+  py::dict d;
+  d["name"] = r.name;
+  d["cycles"] = r.cycles;
+  d["reached"] = r.reached;
+  d["void_ratio_end"] = r.void_ratio_end;
+  d["sigma_1_end"] = r.sigma_1_end;
+  d["sigma_2_end"] = r.sigma_2_end;
+  d["inertial_number"] = r.inertial_number;
+  d["breakage_rounds"] = r.breakage_rounds;
+  d["breakage_seconds"] = r.breakage_seconds;
+  return d;
+}
+
+/// A run stage by stage, with the assembly readable between the stages.
+class PySimulation
+{
+public:
+  PySimulation(const Scene& scene, int threads)
+      : scene_(scene), simulation_(scene.def, registry(), threads)
+  {
+    if (scene.def.specimen)
+      throw Error("a specimen scene has no loading stages to step", "use rubble.run(scene)",
+                  scene.def.source);
+    simulation_.check();
+    released(py::none(), [&](const ProgressFn&) { simulation_.start(); });
+  }
+
+  int n_stages() const { return static_cast<int>(scene_.def.stages.size()); }
+  int next_stage() const { return static_cast<int>(simulation_.next_stage()); }
+  bool done() const { return simulation_.stages_done(); }
+
+  py::dict step(const py::object& progress)
+  {
+    const StageReport& r = released(progress,
+                                    [&](const ProgressFn& poll) -> const StageReport&
+                                    { return simulation_.run_stage(poll); });
+    return stage_report_of(r);
+  }
+
+  py::dict particles() const
+  {
+    states_.clear();
+    if (const DemEngine* dem = simulation_.engine())
+      dem->particle_states(states_);
+    std::vector<const ParticleState*> free;
+    for (const ParticleState& st : states_)
+      if (!st.fixed)
+        free.push_back(&st);
+    const auto n = static_cast<py::ssize_t>(free.size());
+    py::array_t<std::int64_t> id(n);
+    py::array_t<double> position({n, py::ssize_t{2}}), velocity({n, py::ssize_t{2}});
+    py::array_t<double> angle(n), spin(n);
+    py::array_t<int> material(n);
+    py::array_t<bool> boundary(n);
+    py::list shapes;
+    auto i_ = id.mutable_unchecked<1>();
+    auto p_ = position.mutable_unchecked<2>();
+    auto v_ = velocity.mutable_unchecked<2>();
+    auto a_ = angle.mutable_unchecked<1>();
+    auto w_ = spin.mutable_unchecked<1>();
+    auto m_ = material.mutable_unchecked<1>();
+    auto b_ = boundary.mutable_unchecked<1>();
+    for (py::ssize_t k = 0; k < n; ++k)
+    {
+      const ParticleState& st = *free[static_cast<std::size_t>(k)];
+      i_(k) = static_cast<std::int64_t>(st.id.index);
+      p_(k, 0) = st.position.x();
+      p_(k, 1) = st.position.y();
+      v_(k, 0) = st.velocity.x();
+      v_(k, 1) = st.velocity.y();
+      a_(k) = st.angle;
+      w_(k) = st.angular_velocity;
+      m_(k) = st.material;
+      b_(k) = st.on_boundary;
+      shapes.append(points_array(simulation_.engine()->shape(st.id).vertices()));
+    }
+    py::dict d;
+    d["id"] = id;
+    d["position"] = position;
+    d["angle"] = angle;
+    d["velocity"] = velocity;
+    d["angular_velocity"] = spin;
+    d["material"] = material;
+    d["on_boundary"] = boundary;
+    d["shape"] = shapes;
+    return d;
+  }
+
+  py::object last_sample() const
+  {
+    const RunReport* r = simulation_.report_so_far();
+    if (!r || r->samples.empty())
+      return py::none();
+    const StageSample& x = r->samples.back();
+    py::dict d;
+    d["stage"] = x.stage;
+    d["cycle"] = x.cycle;
+    d["time"] = x.time;
+    d["axial_strain"] = x.axial_strain;
+    d["volumetric_strain"] = x.volumetric_strain;
+    d["sigma_1"] = x.sigma_1;
+    d["sigma_2"] = x.sigma_2;
+    d["deviatoric"] = x.deviatoric;
+    d["friction_angle"] = x.friction_angle;
+    d["void_ratio"] = x.void_ratio;
+    d["coordination"] = x.coordination;
+    d["unbalanced"] = x.unbalanced;
+    d["kinetic_energy"] = x.kinetic_energy;
+    d["n_particles"] = x.n_particles;
+    d["n_cracked"] = x.n_cracked;
+    d["n_broken"] = x.n_broken;
+    d["mean_overlap"] = x.mean_overlap;
+    return d;
+  }
+
+  py::dict curves() const
+  {
+    const RunReport* r = simulation_.report_so_far();
+    return curves_of(r ? *r : RunReport{});
+  }
+
+  py::dict finish(const py::object& out, bool force)
+  {
+    const OutputPlace place(out, scene_.path, force);
+    io::StagedOutput staged(place.dir, scene_.path, force);
+    const RunReport report = simulation_.finish();
+    return write_report(scene_, report, place, staged);
+  }
+
+private:
+  Scene scene_;
+  Simulation simulation_;
+  mutable std::vector<ParticleState> states_;
+};
 
 /// The crack solver on its own, for polygons given in any frame (results in that frame).
 class PyCrackSolver
@@ -598,6 +751,48 @@ PYBIND11_MODULE(_rubble, m)
         "nothing. `progress(d)` is called at most every 0.2 s with d = {stage, stage_number, "
         "n_stages, fraction}. `threads`: breakage-round workers (0: all cores); results do "
         "not depend on it. `force`: replace a non-empty `out`.");
+
+  py::class_<PySimulation>(
+      m, "Simulation",
+      "A run stage by stage, with the assembly readable between the stages (YADE's PyRunner "
+      "habit):\n\n"
+      "    sim = rubble.Simulation(scene)\n"
+      "    while not sim.done:\n"
+      "        report = sim.step()               # runs the next stage\n"
+      "        p = sim.particles()               # positions, velocities, shapes, ...\n"
+      "        print(report['name'], sim.last_sample['void_ratio'])\n"
+      "    result = sim.finish(out='runs/a')     # as rubble.run(scene, out='runs/a')\n\n"
+      "The result is the same, bit for bit, as rubble.run's (wall times aside). Not for a "
+      "specimen scene (no stages): use rubble.run.")
+      .def(py::init<const Scene&, int>(), py::arg("scene"), py::arg("threads") = 0,
+           "Simulation(scene, threads=0): checks the scene as Scene.check does (rubble.Error) "
+           "and builds what it declares (particles, DEM engine, crack solver). `threads`: "
+           "breakage-round workers (0: all cores); results do not depend on it.")
+      .def_property_readonly("n_stages", &PySimulation::n_stages, "The scene's loading stages.")
+      .def_property_readonly("next_stage", &PySimulation::next_stage,
+                             "Index of the stage step() runs next (== n_stages when done).")
+      .def_property_readonly("done", &PySimulation::done, "True when every stage has run.")
+      .def("step", &PySimulation::step, py::arg("progress") = py::none(),
+           "step(progress=None) -> dict\n\n"
+           "Runs the next stage with the GIL released and returns its report: name, cycles, "
+           "reached (its target, False: stopped at max_cycles), void_ratio_end, sigma_1_end, "
+           "sigma_2_end (Pa), inertial_number, breakage_rounds, breakage_seconds. Ctrl-C raises "
+           "KeyboardInterrupt; the simulation is then unusable (half a stage). `progress` as "
+           "in rubble.run.")
+      .def("particles", &PySimulation::particles,
+           "particles() -> dict of the free particles now: id (engine slot), position (n, 2) "
+           "m, angle rad, velocity (n, 2) m/s, angular_velocity rad/s, material (index), "
+           "on_boundary (bool), shape (list of (k, 2) arrays of vertices, m, world frame).")
+      .def_property_readonly("last_sample", &PySimulation::last_sample,
+                             "The latest sample (a row of rubble.run's curves, same keys) as "
+                             "a dict, or None before any.")
+      .def("curves", &PySimulation::curves,
+           "curves() -> the samples so far as numpy arrays (rubble.run's 'curves').")
+      .def("finish", &PySimulation::finish, py::arg("out") = py::none(), py::arg("force") = false,
+           "finish(out=None, force=False) -> dict\n\n"
+           "After the last stage: writes the run's files into `out` (all or nothing; "
+           "without `out`, a temporary folder that is removed) and returns what rubble.run "
+           "returns. Raises rubble.Error if stages remain.");
 
   py::class_<PyCrackSolver>(m, "CrackSolver",
                             "A crack solver on its own: one particle, its loads -> the crack.")

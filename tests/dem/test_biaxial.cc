@@ -2,9 +2,11 @@
 // stress path of the paper's protocol: the servo holds sigma_2 at the confining pressure
 // while sigma_1 rises to a peak.
 #include "rubble/dem/register.h"
+#include "rubble/error.h"
 #include "rubble/io/scene_reader.h"
 #include "rubble/simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <gtest/gtest.h>
@@ -81,4 +83,54 @@ TEST(ReducedBiaxial, ConfiningPressureHeldWhileSigma1RisesToAPeak)
   // Quasi-static: the inertial number of the shear is reported and small.
   EXPECT_GT(r.stages[shear].inertial_number, 0.0);
   EXPECT_LT(r.stages[shear].inertial_number, 2e-3);
+}
+
+TEST(ReducedBiaxial, StageByStageGivesTheReportOfOneRun)
+{
+  // A script may run the stages one by one and read the assembly in between; what it gets at
+  // the end must be run()'s report, bit for bit (the same engine, stepped the same way).
+  const std::string file =
+      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_biaxial.toml";
+  const SceneDef scene =
+      io::read_scene_file(file, {"particles.count=40", "stage[3].max_axial_strain_percent=0.5",
+                                 "stage[2].max_cycles=20000"});
+  BackendRegistry registry;
+  dem::register_engines(registry);
+  const RunReport whole = Simulation(scene, registry).run();
+  ASSERT_GT(std::count_if(whole.samples.begin(), whole.samples.end(),
+                          [](const StageSample& x) { return x.stage == 3; }),
+            10)
+      << "the comparison needs a shear that runs";
+
+  Simulation sim(scene, registry);
+  EXPECT_TRUE(sim.stages_done()) << "nothing to run before start()";
+  EXPECT_THROW(sim.run_stage(), Error);
+  sim.start();
+  EXPECT_THROW(sim.start(), Error);
+  EXPECT_THROW(sim.finish(), Error) << "stages remain";
+  while (!sim.stages_done())
+  {
+    const std::size_t k = sim.next_stage();
+    const StageReport& done = sim.run_stage();
+    EXPECT_EQ(done.name, scene.stages[k].name);
+    ASSERT_NE(sim.engine(), nullptr);
+    const StageSample& last = sim.report_so_far()->samples.back();
+    EXPECT_EQ(last.stage, static_cast<int>(k));
+    EXPECT_EQ(static_cast<int>(sim.engine()->n_particles()), last.n_particles);
+  }
+  EXPECT_THROW(sim.run_stage(), Error) << "all stages have run";
+  const RunReport stepped = sim.finish();
+  EXPECT_THROW(sim.finish(), Error);
+
+  ASSERT_EQ(stepped.samples.size(), whole.samples.size());
+  for (std::size_t k = 0; k < whole.samples.size(); ++k)
+  {
+    ASSERT_EQ(stepped.samples[k].cycle, whole.samples[k].cycle) << "sample " << k;
+    ASSERT_EQ(stepped.samples[k].sigma_1, whole.samples[k].sigma_1) << "sample " << k;
+    ASSERT_EQ(stepped.samples[k].void_ratio, whole.samples[k].void_ratio) << "sample " << k;
+  }
+  ASSERT_EQ(stepped.final_shapes.size(), whole.final_shapes.size());
+  for (std::size_t k = 0; k < whole.final_shapes.size(); ++k)
+    ASSERT_EQ(stepped.final_shapes[k].vertices(), whole.final_shapes[k].vertices()) << k;
+  EXPECT_EQ(stepped.dem_cycles, whole.dem_cycles);
 }

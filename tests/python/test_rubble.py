@@ -116,6 +116,86 @@ def test_run_releases_the_gil_and_reports_progress():
     assert all(0.0 <= p["fraction"] <= 1.0 for p in seen)
 
 
+def test_stepped_simulation_reaches_the_state_of_a_run(tmp_path):
+    scene = rubble.Scene.load(QUICKSTART, SMALL)
+    whole = rubble.run(scene, out=str(tmp_path / "whole"))
+
+    sim = rubble.Simulation(scene)
+    assert sim.n_stages == len(scene.stages) and sim.next_stage == 0 and not sim.done
+    assert sim.last_sample is None
+    names = []
+    while not sim.done:
+        k = sim.next_stage
+        report = sim.step()
+        names.append(report["name"])
+        assert sim.next_stage == k + 1
+        # Between the stages the assembly is readable, and it is the one the samples measure.
+        p = sim.particles()
+        last = sim.last_sample
+        assert last["stage"] == k
+        assert len(p["id"]) == last["n_particles"] == len(p["shape"])
+        assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))
+        assert p["position"].shape == (len(p["id"]), 2)
+        # Each centroid lies inside its own polygon's bounding box.
+        for c, shape in zip(p["position"], p["shape"]):
+            assert np.all(c >= shape.min(axis=0)) and np.all(c <= shape.max(axis=0))
+        assert len(sim.curves()["cycle"]) > 0
+    assert names == scene.stages
+    stepped = sim.finish(out=str(tmp_path / "stepped"))
+    assert strip_wall_times(stepped["summary"]) == strip_wall_times(whole["summary"])
+    for key, column in whole["curves"].items():
+        assert np.array_equal(stepped["curves"][key], column), key
+    with pytest.raises(rubble.Error):
+        sim.step()  # finished
+
+
+def test_stepped_simulation_refuses_calls_out_of_order():
+    sim = rubble.Simulation(rubble.Scene.load(QUICKSTART, SMALL))
+    with pytest.raises(rubble.Error, match="still to run"):
+        sim.finish()
+    specimen = os.path.join(SOURCE, "examples", "brazilian", "sandstone.toml")
+    with pytest.raises(rubble.Error, match="specimen"):
+        rubble.Simulation(rubble.Scene.load(specimen))
+
+
+INTERRUPTED_RUN = """
+import os, sys, rubble
+scene = rubble.Scene.load(sys.argv[1])
+out = sys.argv[2]
+print("started", flush=True)
+try:
+    rubble.run(scene, out=out)
+    print("finished")
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+"""
+
+
+def test_ctrl_c_interrupts_a_run_and_writes_nothing(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    env = dict(os.environ)
+    child = subprocess.Popen(
+        ["/usr/bin/python3", "-c", INTERRUPTED_RUN, QUICKSTART, str(out)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # inside the run: the quickstart takes far longer
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    rest, _ = child.communicate(timeout=60)
+    # The run polls for Ctrl-C every 0.2 s: it stops within seconds, not at the run's end.
+    assert time.monotonic() - sent < 10.0
+    assert rest.strip() == "interrupted"
+    assert child.returncode == 0
+    assert not out.exists()
+    assert os.listdir(tmp_path) == [], "nothing half-written is left beside the output"
+
+
 def disk(diameter, sides, centre=(0.0, 0.0)):
     a = 2 * math.pi * (np.arange(sides) + 0.5) / sides
     return np.column_stack(
