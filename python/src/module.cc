@@ -7,6 +7,7 @@
 #include "rubble/crack_solver.h"
 #include "rubble/dem/register.h"
 #include "rubble/error.h"
+#include "rubble/fem/hoek_brown.h"
 #include "rubble/fem/register.h"
 #include "rubble/io/install_paths.h"
 #include "rubble/io/result_writer.h"
@@ -326,10 +327,27 @@ py::dict run_scene(const Scene& scene, const py::object& out, bool force, int th
   return write_report(scene, report, place, staged);
 }
 
+const char* stage_type_name(StageType t)
+{
+  switch (t)
+  {
+  case StageType::isotropic_compaction:
+    return "isotropic_compaction";
+  case StageType::relax:
+    return "relax";
+  case StageType::hydrostatic:
+    return "hydrostatic";
+  case StageType::biaxial_shear:
+    return "biaxial_shear";
+  }
+  return "?";
+}
+
 py::dict stage_report_of(const StageReport& r)
 {
   py::dict d;
   d["name"] = r.name;
+  d["type"] = stage_type_name(r.type);
   d["cycles"] = r.cycles;
   d["reached"] = r.reached;
   d["void_ratio_end"] = r.void_ratio_end;
@@ -666,6 +684,28 @@ PYBIND11_MODULE(_rubble, m)
       .def_readwrite("ucs", &MaterialDef::ucs, "Pa, uniaxial compressive strength sigma_ci")
       .def_readwrite("hoek_brown_mi", &MaterialDef::hoek_brown_mi)
       .def_readwrite("fracture_toughness", &MaterialDef::fracture_toughness, "Pa m^0.5")
+      .def(
+          "hoek_brown_safety",
+          [](const MaterialDef& d, const py::object& stress)
+          {
+            const auto a =
+                py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(stress);
+            if (!a || a.ndim() != 2 || a.shape(1) != 3)
+              throw Error("stress must be an array of shape (n, 3): sxx, syy, sxy in Pa", "",
+                          "rubble.Material.hoek_brown_safety");
+            const fem::HoekBrown hb{d.ucs, d.hoek_brown_mi};
+            const auto r = a.unchecked<2>();
+            py::array_t<double> sf(a.shape(0));
+            auto out = sf.mutable_unchecked<1>();
+            for (py::ssize_t i = 0; i < a.shape(0); ++i)
+              out(i) = fem::safety_factor(hb, fem::principal_compression(r(i, 0), r(i, 1), r(i, 2)))
+                           .value;
+            return sf;
+          },
+          py::arg("stress"),
+          "hoek_brown_safety(stress) -> array: the Hoek-Brown safety factor (Eq. 14-15 of the "
+          "paper: min of tensile and shear; < 1 fails) of each in-plane stress (n, 3): sxx, "
+          "syy, sxy in Pa, tension positive (as CrackSolver.fields' cell_stress).")
       .def("__repr__",
            [](const MaterialDef& d)
            {
@@ -729,6 +769,17 @@ PYBIND11_MODULE(_rubble, m)
             return n;
           },
           "The loading stages' names, in order (index k is stage[k] in overrides).")
+      .def_property_readonly(
+          "stage_types",
+          [](const Scene& s)
+          {
+            std::vector<std::string> t;
+            for (const StageDef& st : s.def.stages)
+              t.push_back(stage_type_name(st.type));
+            return t;
+          },
+          "The loading stages' types ('isotropic_compaction', 'relax', 'hydrostatic', "
+          "'biaxial_shear'), in order.")
       .def("__repr__", [](const Scene& s)
            { return "<rubble.Scene '" + (s.path.empty() ? s.def.title : s.path) + "'>"; });
 
@@ -774,7 +825,7 @@ PYBIND11_MODULE(_rubble, m)
       .def_property_readonly("done", &PySimulation::done, "True when every stage has run.")
       .def("step", &PySimulation::step, py::arg("progress") = py::none(),
            "step(progress=None) -> dict\n\n"
-           "Runs the next stage with the GIL released and returns its report: name, cycles, "
+           "Runs the next stage with the GIL released and returns its report: name, type, cycles, "
            "reached (its target, False: stopped at max_cycles), void_ratio_end, sigma_1_end, "
            "sigma_2_end (Pa), inertial_number, breakage_rounds, breakage_seconds. Ctrl-C raises "
            "KeyboardInterrupt; the simulation is then unusable (half a stage). `progress` as "

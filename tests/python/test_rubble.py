@@ -261,3 +261,21 @@ def test_crack_solver_fields_balance_the_loads():
 def test_docstrings():
     for f in (rubble.run, rubble.Scene.load, rubble.CrackSolver.analyse, rubble.CrackSolver.fields):
         assert len(f.__doc__) > 200
+
+
+def test_hoek_brown_safety_is_one_at_the_uniaxial_strengths():
+    # Hoek-Brown (a = 0.5, s = 1): uniaxial compression fails at sigma_ci, uniaxial tension
+    # at sigma_ci / m_i; SF scales as 1 / stress along a uniaxial path of tension.
+    rock = rubble.Material(ucs=100e6, hoek_brown_mi=10)
+    sigma_t = rock.ucs / rock.hoek_brown_mi
+    stress = np.array([[-rock.ucs, 0, 0], [0, -rock.ucs, 0], [sigma_t, 0, 0], [0.5 * sigma_t, 0, 0]])
+    sf = rock.hoek_brown_safety(stress)
+    assert sf == pytest.approx([1.0, 1.0, 1.0, 2.0], rel=1e-12)
+    # Rotating the stress state does not change it: pure shear tau is (tau, -tau) at 45 deg.
+    tau = 20e6
+    assert rock.hoek_brown_safety([[0, 0, tau]])[0] == pytest.approx(
+        rock.hoek_brown_safety([[tau, -tau, 0]])[0], rel=1e-12)
+    with pytest.raises(rubble.Error):
+        rock.hoek_brown_safety([[1.0, 2.0]])
+    assert rubble.Scene.load(QUICKSTART).stage_types == [
+        "isotropic_compaction", "relax", "hydrostatic", "biaxial_shear"]
