@@ -279,3 +279,13 @@ def test_hoek_brown_safety_is_one_at_the_uniaxial_strengths():
         rock.hoek_brown_safety([[1.0, 2.0]])
     assert rubble.Scene.load(QUICKSTART).stage_types == [
         "isotropic_compaction", "relax", "hydrostatic", "biaxial_shear"]
+
+
+def test_the_stepped_example_runs(tmp_path):
+    example = os.path.join(SOURCE, "examples", "python", "stepped_biaxial.py")
+    out = tmp_path / "out"
+    r = subprocess.run(["/usr/bin/python3", example, str(out)], capture_output=True, text=True,
+                       env=dict(os.environ), timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "phi_max" in r.stdout
+    assert (out / "summary.json").exists() and (out / "stepped_biaxial.png").stat().st_size > 0
