@@ -1097,12 +1097,19 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
                                    g.real("coefficient", d.coefficient, kOne, non_negative(),
                                           "friction coefficient mu (Table 2: 0.5)");
                                  });
-        read_effect<LocalDampingDef>(e, "local_damping", s.effects.local_damping,
-                                     "Cundall's local non-viscous damping.",
-                                     [](Reader& g, LocalDampingDef& d) {
-                                       g.real("coefficient", d.coefficient, kOne,
-                                              half_open(0.0, 1.0), "damping coefficient");
-                                     });
+        read_effect<LocalDampingDef>(
+            e, "local_damping", s.effects.local_damping, "Cundall's local non-viscous damping.",
+            [](Reader& g, LocalDampingDef& d)
+            {
+              g.real("coefficient", d.coefficient, kOne, half_open(0.0, 1.0),
+                     "damping coefficient");
+              g.choice("frame", d.frame,
+                       {{"absolute", DampingFrame::absolute}, {"field", DampingFrame::field}},
+                       "what the damping opposes: the particles' "
+                       "velocity (absolute), or their velocity "
+                       "relative to the boundary's homogeneous "
+                       "deformation (field)");
+            });
         read_effect<ViscousDampingDef>(e, "viscous_damping", s.effects.viscous_damping,
                                        "Viscous contact damping.",
                                        [](Reader& g, ViscousDampingDef& d) {

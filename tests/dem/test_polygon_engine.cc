@@ -547,3 +547,43 @@ TEST(PolygonEngine, SetThreadsKeepsTheStateAndCanGoBackToOne)
     ASSERT_EQ(sa[k].angle, sb[k].angle) << "particle " << k;
   }
 }
+
+TEST(PolygonEngine, FieldFrameDampingLeavesTheBoundarysFieldUndamped)
+{
+  // A grain moving with the boundary's homogeneous field, pulled by gravity along that
+  // motion. Cundall's damping in the absolute frame opposes the field's velocity and takes
+  // alpha of the pull: dv = (1 - alpha) g dt. In the field frame the grain is at rest
+  // relative to the field, so nothing is damped in that step: dv = g dt.
+  const double alpha = 0.7, rate = 2.0, g = 9.81;
+  for (const DampingFrame frame : {DampingFrame::absolute, DampingFrame::field})
+  {
+    PolygonEngineDef d = plain();
+    d.effects.local_damping = LocalDampingDef{alpha, frame};
+    d.effects.gravity = GravityDef{Vec2(0.0, -g)};
+    PolygonEngine e(d);
+    // Two grains, far apart on the vertical axis: the walls' box is centred on the origin.
+    const Mat2 gradient = (Mat2() << 0.5 * rate, 0.0, 0.0, -rate).finished();
+    const Vec2 top(0.0, 0.5), bottom(0.0, -0.5);
+    const ParticleId a = e.add_particle(
+        {square(top.x() - 0.01, top.y() - 0.01, 0.02), 0, gradient * top, 0.0, false});
+    e.add_particle(
+        {square(bottom.x() - 0.01, bottom.y() - 0.01, 0.02), 0, gradient * bottom, 0.0, false});
+    e.set_boundary(BoundaryType::servo_walls);
+    e.set_boundary_velocity_gradient(gradient);
+    const double v0 = (gradient * top).y();
+    e.step(1);
+    std::vector<ParticleState> s;
+    e.particle_states(s);
+    const auto it =
+        std::find_if(s.begin(), s.end(), [&](const ParticleState& x) { return x.id == a; });
+    ASSERT_NE(it, s.end());
+    ASSERT_EQ(e.diagnostics().n_contacts, 0u) << "the grain must move freely";
+    const double dv = it->velocity.y() - v0;
+    const double expected = -(frame == DampingFrame::field ? 1.0 : 1.0 - alpha) * g * e.time_step();
+    // Tolerance: one step of central differences, exact to rounding of a few operations.
+    constexpr double kRoundingTolerance = 1e-12;
+    EXPECT_NEAR(dv, expected, kRoundingTolerance * std::abs(expected))
+        << (frame == DampingFrame::field ? "field" : "absolute");
+    EXPECT_EQ(it->velocity.x(), 0.0);
+  }
+}

@@ -209,9 +209,17 @@ struct FrictionDef
 {
   double coefficient = 0.5; ///< 1, Coulomb (Table 2)
 };
+/// What Cundall's local damping opposes: a particle's velocity, or its velocity relative to
+/// the homogeneous field the boundary imposes (v - L (x - c), and omega - the field's spin).
+enum class DampingFrame
+{
+  absolute, ///< the velocity itself (Cundall's original form)
+  field,    ///< the fluctuation about the boundary's field (YADE's form in deforming cells)
+};
 struct LocalDampingDef
 {
   double coefficient = 0.7; ///< 1, Cundall's local non-viscous damping
+  DampingFrame frame = DampingFrame::absolute;
 };
 struct ViscousDampingDef
 {

@@ -830,6 +830,8 @@ void PolygonEngine::integrate()
   const double alpha = def_.effects.local_damping ? def_.effects.local_damping->coefficient : 0.0;
   const double dt = dt_;
   const bool compliant = def_.dem.ring_stiffness > 0.0;
+  const bool field_frame = alpha > 0.0 && def_.effects.local_damping->frame == DampingFrame::field;
+  const double field_spin = field_frame ? 0.5 * (gradient_(1, 0) - gradient_(0, 1)) : 0.0;
   auto range = [&](std::uint32_t first, std::uint32_t last)
   {
     for (std::uint32_t i = first; i < last; ++i)
@@ -850,14 +852,18 @@ void PolygonEngine::integrate()
           // drives it. Along the velocity (not per x/y component), so that results do not
           // depend on the orientation of the axes; and a fraction of the force's component
           // along the velocity, never of its whole magnitude, so that damping never reverses
-          // the motion (which would make it jitter instead of coming to rest).
-          const double speed = velocity_[i].norm();
+          // the motion (which would make it jitter instead of coming to rest). In the field
+          // frame the motion is the fluctuation about the boundary's homogeneous field.
+          const Vec2 v = field_frame
+                             ? Vec2(velocity_[i] - gradient_ * (position_[i] - field_centre_))
+                             : velocity_[i];
+          const double speed = v.norm();
           if (speed > 0.0)
           {
-            const Vec2 dir = velocity_[i] / speed;
+            const Vec2 dir = v / speed;
             f -= alpha * std::abs(f.dot(dir)) * dir;
           }
-          t -= alpha * std::abs(t) * sign(angular_velocity_[i]);
+          t -= alpha * std::abs(t) * sign(angular_velocity_[i] - field_spin);
         }
         velocity_[i] += f * (inv_mass_[i] * dt);
         angular_velocity_[i] += t * inv_inertia_[i] * dt;
@@ -1227,6 +1233,7 @@ void PolygonEngine::update_ring()
     m += c * (p + q);
   }
   ring_centre_ = a2 > 0.0 ? Vec2(mean + m / (3.0 * a2)) : mean;
+  field_centre_ = ring_centre_;
 
   // The compliant ring: a particle that joins it starts with the spring force that balances
   // its contact forces of the last step, so that joining is smooth.
@@ -1248,6 +1255,7 @@ void PolygonEngine::drive_walls()
   const double left = box_[walls_[0]].upper.x(), right = box_[walls_[1]].lower.x();
   const double bottom = box_[walls_[2]].upper.y(), top = box_[walls_[3]].lower.y();
   const Vec2 c(0.5 * (left + right), 0.5 * (bottom + top));
+  field_centre_ = c;
   // Each wall moves along its normal only.
   velocity_[walls_[0]] = Vec2((gradient_ * Vec2(left - c.x(), 0.0)).x(), 0.0);
   velocity_[walls_[1]] = Vec2((gradient_ * Vec2(right - c.x(), 0.0)).x(), 0.0);

@@ -24,7 +24,11 @@
 /// T <- T - alpha |T| sign(omega). The per-component form would depend on the orientation of
 /// the axes (a rotated scene would not give rotated results), and a damping force of
 /// alpha |F| along v could exceed F's component along v and reverse the motion each step,
-/// so that particles jitter instead of coming to rest. [effects.gravity]: m g.
+/// so that particles jitter instead of coming to rest. With local_damping.frame = "field"
+/// the velocity and spin damped are those relative to the boundary's homogeneous field
+/// (v - L (x - c), omega - (L21 - L12) / 2; c the ring's or the walls' centre), so that a
+/// sample that deforms with its boundary is not dragged by the damping as a whole.
+/// [effects.gravity]: m g.
 /// Broad phase: a Verlet list. A uniform grid built by counting sort (O(N), no allocation once
 /// grown) finds the pairs within a skin (kVerletSkinFraction of the smallest circumradius);
 /// the list is kept until some particle has moved by half the skin, and each step tests only
@@ -194,6 +198,9 @@ private:
   std::vector<Vec2> ring_polygon_;        ///< at the last refresh
   std::vector<std::uint32_t> ring_owner_; ///< the grains at ring_polygon_'s vertices, in order
   Vec2 ring_centre_{0.0, 0.0};
+  /// m, where the boundary's homogeneous field is at rest (the ring's centre, or the walls'
+  /// box centre): the local damping's field frame.
+  Vec2 field_centre_{0.0, 0.0};
   int steps_since_ring_ = 0;
   std::uint32_t walls_[4] = {0, 0, 0, 0};
   std::vector<Vec2> hull_points_;
