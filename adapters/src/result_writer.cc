@@ -391,6 +391,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
       j["crack_arrest_steps"] = report.breakage.arrest_steps;
       j["crack_analyses_failing_elsewhere"] = report.breakage.failing_elsewhere;
       j["second_failure_splits"] = report.breakage.second_failure_splits;
+      j["crack_chips_dropped"] = report.breakage.chips_dropped;
       j["crack_analyses_failed"] = report.breakage.failed_analyses;
       j["breakage_wall_time_s"] = report.breakage.wall_seconds;
 

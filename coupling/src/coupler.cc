@@ -211,6 +211,7 @@ BreakageRound Coupler::round()
     r.growth_steps += res.n_growth_steps;
     r.arrest_steps += res.n_arrest_steps;
     r.failing_elsewhere += res.fails_elsewhere ? 1 : 0;
+    r.chips_dropped += res.chip_dropped ? 1 : 0;
     if (res.outcome == CrackOutcome::no_crack)
       continue;
     if (res.outcome == CrackOutcome::stopped)
@@ -258,6 +259,7 @@ BreakageRound Coupler::round()
   totals_.arrest_steps += r.arrest_steps;
   totals_.failing_elsewhere += r.failing_elsewhere;
   totals_.second_failure_splits += r.second_failure_splits;
+  totals_.chips_dropped += r.chips_dropped;
   totals_.failed_analyses += r.failed_analyses;
   totals_.wall_seconds += r.wall_seconds;
   return r;

@@ -371,7 +371,14 @@ XfemAnalysisDetail XfemSolver::run(const CrackAnalysisInput& input, bool with_de
   {
     SplitResult pieces = split(*input.shape, p.front(), p.back());
     if (pieces.status != SplitStatus::split)
+    {
+      // The line through two boundary points runs inside a convex particle unless both lie
+      // on one face: it grazes (or, tilted by rounding, leaves a sliver below the polygon's
+      // smallest area).
+      result.chip_dropped =
+          pieces.status == SplitStatus::grazes || pieces.status == SplitStatus::sliver_rejected;
       return;
+    }
     result.history.path = p;
     result.outcome = CrackOutcome::broken;
     result.piece_a = std::move(pieces.left);

@@ -569,6 +569,7 @@ public:
     d["n_arrest_steps"] = r.n_arrest_steps;
     d["n_enrichments_removed"] = r.n_enrichments_removed;
     d["fails_elsewhere"] = r.fails_elsewhere;
+    d["chip_dropped"] = r.chip_dropped;
     return d;
   }
 
@@ -866,19 +867,21 @@ PYBIND11_MODULE(_rubble, m)
       .def_property_readonly("name", &PyCrackSolver::name)
       .def_property_readonly("target_elements",
                              [](const PyCrackSolver& s) { return s.def().target_elements; })
-      .def("analyse", &PyCrackSolver::analyse, py::arg("polygon"), py::arg("loads"),
-           py::arg("material") = MaterialDef{}, py::arg("thickness") = 1.0,
-           py::arg("history") = py::none(),
-           "analyse(polygon, loads, material=Material(), thickness=1.0, history=None) -> dict\n\n"
-           "polygon: (n, 2) array of a convex polygon's vertices in m, in any frame. loads: a "
-           "list of (point, force) or (point, force, length): point in m on the boundary, "
-           "force in N on the whole thickness (m), spread over `length` m of boundary (0: a "
-           "point load). history: (k, 2) array, a crack the particle already has. Returns "
-           "outcome ('no_crack', 'stopped', 'broken'), start ('none', 'tensile', 'shear'), "
-           "start_point, growth_mode, path ((k, 2) array), pieces (two (m, 2) arrays when "
-           "broken, else empty), n_solves, n_growth_steps, n_arrest_steps, "
-           "n_enrichments_removed, fails_elsewhere; points in the polygon's frame. The GIL is "
-           "released while it solves.")
+      .def(
+          "analyse", &PyCrackSolver::analyse, py::arg("polygon"), py::arg("loads"),
+          py::arg("material") = MaterialDef{}, py::arg("thickness") = 1.0,
+          py::arg("history") = py::none(),
+          "analyse(polygon, loads, material=Material(), thickness=1.0, history=None) -> dict\n\n"
+          "polygon: (n, 2) array of a convex polygon's vertices in m, in any frame. loads: a "
+          "list of (point, force) or (point, force, length): point in m on the boundary, "
+          "force in N on the whole thickness (m), spread over `length` m of boundary (0: a "
+          "point load). history: (k, 2) array, a crack the particle already has. Returns "
+          "outcome ('no_crack', 'stopped', 'broken'), start ('none', 'tensile', 'shear'), "
+          "start_point, growth_mode, path ((k, 2) array), pieces (two (m, 2) arrays when "
+          "broken, else empty), n_solves, n_growth_steps, n_arrest_steps, "
+          "n_enrichments_removed, fails_elsewhere, chip_dropped (both ends on one face: not split, "
+          "the history kept); points in the polygon's frame. The GIL is "
+          "released while it solves.")
       .def("fields", &PyCrackSolver::fields, py::arg("polygon"), py::arg("loads"),
            py::arg("material") = MaterialDef{}, py::arg("thickness") = 1.0,
            py::arg("history") = py::none(), py::arg("probes") = py::none(),

@@ -289,3 +289,20 @@ def test_the_stepped_example_runs(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "phi_max" in r.stdout
     assert (out / "summary.json").exists() and (out / "stepped_biaxial.png").stat().st_size > 0
+
+
+def test_a_chip_crack_is_dropped_and_counted():
+    # A crack whose two ends lie on the same face (a chip) cannot be split along the line
+    # through its ends (it runs along the face): the particle keeps its history, and the
+    # analysis says so. A crack from face to opposite face breaks the particle.
+    side = 0.05
+    square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * (side / 2)
+    loads = [((0.0, side / 2), (0.0, -1e3)), ((0.0, -side / 2), (0.0, 1e3))]
+    solver = rubble.CrackSolver()
+    chip = np.array([[-0.01, -side / 2], [0.0, -side / 2 + 0.01], [0.01, -side / 2]])
+    r = solver.analyse(square, loads, history=chip)
+    assert r["outcome"] == "no_crack" and r["chip_dropped"]
+    through = np.array([[0.0, -side / 2], [0.001, 0.0], [0.0, side / 2]])
+    r = solver.analyse(square, loads, history=through)
+    assert r["outcome"] == "broken" and not r["chip_dropped"]
+    assert sum(polygon_area(p) for p in r["pieces"]) == pytest.approx(side * side, rel=1e-12)

@@ -54,6 +54,8 @@ struct BreakageRound
   int arrest_steps = 0;      ///< of those, taken on released energy (CrackResult::n_arrest_steps)
   int failing_elsewhere = 0; ///< stopped cracks whose particle fails elsewhere too
   int second_failure_splits = 0; ///< of those, broken along that other failure's crack
+  /// Analyses whose crack ended at both ends on the same face (CrackResult::chip_dropped).
+  int chips_dropped = 0;
   /// Analyses the crack solver could not complete (it threw rubble::Error, e.g. a singular
   /// stiffness matrix): the particle is left as it was for this round, not the run stopped.
   int failed_analyses = 0;
@@ -72,6 +74,7 @@ struct BreakageTotals
   int arrest_steps = 0;          ///< of those, taken on released energy
   int failing_elsewhere = 0;     ///< analyses: a stopped crack's particle fails elsewhere too
   int second_failure_splits = 0; ///< of those, broken along that other failure's crack
+  int chips_dropped = 0;         ///< analyses dropped as chips (BreakageRound::chips_dropped)
   int failed_analyses = 0;       ///< analyses left undone (BreakageRound::failed_analyses)
   std::string first_failure;     ///< the first of their errors, for the run's warning
   double wall_seconds = 0.0;     ///< s, in rounds

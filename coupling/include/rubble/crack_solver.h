@@ -93,6 +93,11 @@ struct CrackResult
   /// Of those: the particle broke along a crack of that other failure
   /// (CrackDef::second_failure = split); 0 or 1.
   int n_second_failure_splits = 0;
+  /// The crack reached the boundary at both ends on the same face (a chip), which a straight
+  /// split cannot make (the line through its ends runs along the face): the analysis was
+  /// dropped and the particle keeps the history it came with (docs/studies/
+  /// breakage_objectivity/findings.md, "Chips").
+  bool chip_dropped = false;
 };
 
 /// The fields of one solved state (optional capability, CrackSolver::fields): what a
