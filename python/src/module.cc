@@ -366,10 +366,7 @@ public:
   PySimulation(const Scene& scene, int threads)
       : scene_(scene), simulation_(scene.def, registry(), threads)
   {
-    if (scene.def.specimen)
-      throw Error("a specimen scene has no loading stages to step", "use rubble.run(scene)",
-                  scene.def.source);
-    simulation_.check();
+    // start() checks the scene (and refuses a specimen scene) before it builds anything.
     released(py::none(), [&](const ProgressFn&) { simulation_.start(); });
   }
 
