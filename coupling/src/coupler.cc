@@ -262,6 +262,7 @@ BreakageRound Coupler::round()
   totals_.chips_dropped += r.chips_dropped;
   totals_.failed_analyses += r.failed_analyses;
   totals_.wall_seconds += r.wall_seconds;
+  totals_.cache = solver_.cache_use();
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <mutex>
 
@@ -32,11 +33,13 @@ struct XfemSolver::Cache
     std::unique_ptr<XfemModel> model;
     // The budget's least-recently-used list (guarded by `lru_mutex`): a slot whose model is
     // being analysed is not in it (`in_use`), so it is never evicted.
-    std::size_t bytes = 0; ///< model->memory_bytes() when it was last released
+    std::size_t bytes = 0;      ///< model->memory_bytes() when it was last released
+    std::uint64_t last_use = 0; ///< the cache's clock when it was last released
     Slot* newer = nullptr;
     Slot* older = nullptr;
     bool linked = false;
     bool in_use = false;
+    bool live = false; ///< counted in `live_particles` (analysed, not forgotten)
   };
   struct Chunk
   {
@@ -48,7 +51,9 @@ struct XfemSolver::Cache
   std::mutex lru_mutex;
   Slot* newest = nullptr;
   Slot* oldest = nullptr;
-  CacheStats stats; ///< guarded by lru_mutex
+  CacheStats stats;               ///< guarded by lru_mutex
+  std::uint64_t clock = 0;        ///< analyses released so far (guarded by lru_mutex)
+  std::size_t live_particles = 0; ///< particles analysed and not forgotten (lru_mutex)
 
   ~Cache()
   {
@@ -126,9 +131,24 @@ struct XfemSolver::Cache
     s->in_use = true;
   }
 
+  /// The model to drop when the cache is over its budget after `current` was used: the
+  /// least recently used one if it is stale (unused for more than two analyses per live
+  /// particle: its particle is no longer analysed, e.g. it joined the boundary), otherwise the
+  /// most recently used one other than `current`. Reason: the coupler analyses the particles
+  /// in the same order every round, a cyclic scan, and least-recently-used eviction of a
+  /// cyclic scan longer than the cache drops exactly the model needed next (no hits at all);
+  /// dropping the newest keeps a fixed part of the scan cached, so that a budget holding C
+  /// models of a round of N keeps about C - 1 hits per round.
+  Slot* victim(const Slot* current) const
+  {
+    if (oldest && oldest != current && clock - oldest->last_use > 2 * live_particles)
+      return oldest;
+    return newest != current ? newest : current->older;
+  }
+
   /// Puts the slot back as the most recently used, with its model's current size, and trims
-  /// the others, least recently used first, to the budget. The slot itself is kept even if
-  /// it alone exceeds the budget (its caller may still read it: XfemSolver::model).
+  /// the others (victim()) to the budget. The slot itself is kept even if it alone exceeds
+  /// the budget (its caller may still read it: XfemSolver::model).
   void release(Slot* s, bool built)
   {
     std::vector<std::unique_ptr<XfemModel>> dropped;
@@ -136,6 +156,12 @@ struct XfemSolver::Cache
     {
       std::lock_guard<std::mutex> lock(lru_mutex);
       s->in_use = false;
+      s->last_use = ++clock;
+      if (!s->live)
+      {
+        s->live = true;
+        ++live_particles;
+      }
       stats.builds += built ? 1 : 0;
       if (built)
         ++stats.models;
@@ -144,9 +170,12 @@ struct XfemSolver::Cache
       if (s->model)
         link_newest(s);
       stats.peak_bytes = std::max(stats.peak_bytes, stats.bytes);
-      while (budget > 0 && stats.bytes > budget && oldest && oldest != s)
+      while (budget > 0 && stats.bytes > budget)
       {
-        drop(oldest, dropped);
+        Slot* v = victim(s);
+        if (!v)
+          break;
+        drop(v, dropped);
         ++stats.evictions;
       }
     }
@@ -251,6 +280,12 @@ XfemSolver::CacheStats XfemSolver::cache_stats() const
   return cache_->stats;
 }
 
+CrackCacheUse XfemSolver::cache_use() const
+{
+  const CacheStats s = cache_stats();
+  return CrackCacheUse{s.budget_bytes, s.peak_bytes, s.builds, s.evictions};
+}
+
 XfemSolver::~XfemSolver() = default;
 
 void XfemSolver::forget(ParticleId id)
@@ -266,7 +301,14 @@ void XfemSolver::forget(ParticleId id)
   {
     std::lock_guard<std::mutex> lock(cache_->lru_mutex);
     if (s.id == id && !s.in_use)
+    {
       cache_->drop(&s, dropped);
+      if (s.live)
+      {
+        s.live = false;
+        --cache_->live_particles;
+      }
+    }
   }
 }
 

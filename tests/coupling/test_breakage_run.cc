@@ -186,7 +186,7 @@ nlohmann::json summary_without_timing(const SceneDef& scene, const RunReport& re
       {
         const std::string& k = it.key();
         if (k.find("wall") != std::string::npos || k.find("peak_rss") != std::string::npos ||
-            k.find("cache_mb") != std::string::npos)
+            k.find("cache_mb") != std::string::npos || k == "crack_cache")
           it = v.erase(it);
         else
           self(self, *it++);
@@ -332,4 +332,59 @@ TEST(XfemCache, TheBudgetIsRespectedAndEvictedModelsGiveTheSameResults)
   EXPECT_EQ(unlimited.model({0, 0}), nullptr);
   EXPECT_EQ(unlimited.cache_stats().bytes, before - one);
   EXPECT_EQ(unlimited.cache_stats().models, particles.size() - 1);
+}
+
+TEST(XfemCache, ABudgetBelowTheRoundKeepsPartOfItCachedAndLetsStaleModelsGo)
+{
+  // The coupler analyses its particles in the same order every round: a cyclic scan. With a
+  // budget for C models of a round of N > C, least-recently-used eviction rebuilds all N
+  // every round (each model is dropped just before it is needed again); the cache's policy
+  // keeps about C - 1 of them. When part of the particles stops being analysed (they joined
+  // the boundary), their models go stale and make room for the ones still analysed.
+  CrackDef def;
+  def.cache_mb = 2;
+  fem::XfemSolver solver(def);
+  const std::size_t budget = std::size_t{2} << 20;
+  MaterialDef rock;
+  rock.ucs = 150e6;
+  constexpr int kParticles = 24;
+  std::vector<LoadedParticle> particles;
+  for (int k = 0; k < kParticles; ++k)
+    particles.emplace_back(0.02 + 0.0005 * k, 0.3 * k, 2e4); // loads far below failure
+  std::size_t largest = 0;
+  auto round = [&](int first, int last)
+  {
+    const std::size_t before = solver.cache_stats().builds;
+    for (int k = first; k < last; ++k)
+    {
+      LoadedParticle& p = particles[static_cast<std::size_t>(k)];
+      CrackAnalysisInput in;
+      in.id = {static_cast<std::uint32_t>(k), 0};
+      in.shape = &p.shape;
+      in.material = &rock;
+      in.history = &p.history;
+      in.loads = p.loads;
+      EXPECT_EQ(solver.analyse(in).outcome, CrackOutcome::no_crack);
+      largest = std::max(largest, solver.model(in.id)->memory_bytes());
+      const auto s = solver.cache_stats();
+      EXPECT_LE(s.bytes, budget + largest);
+    }
+    return static_cast<int>(solver.cache_stats().builds - before);
+  };
+  EXPECT_EQ(round(0, kParticles), kParticles) << "the first round builds every model";
+  // C: the models that surely fit (each is at most `largest`).
+  const int fit = static_cast<int>(budget / largest);
+  ASSERT_GE(fit, 3) << "the test needs a budget of several models";
+  ASSERT_LT(fit, kParticles / 2) << "and a round several times the budget";
+  for (int r = 0; r < 3; ++r)
+    EXPECT_LE(round(0, kParticles), kParticles - (fit - 1)) << "round " << r + 2;
+  // Only the second half is analysed from now on. Its models replace the first half's once
+  // those are stale: unused for two analyses per live particle, 2 x 24 = 48 analyses, four
+  // rounds of 12.
+  for (int r = 0; r < 5; ++r)
+    round(kParticles / 2, kParticles);
+  for (int r = 0; r < 3; ++r)
+    EXPECT_LE(round(kParticles / 2, kParticles), kParticles / 2 - (fit - 1))
+        << "second half, round " << r + 6;
+  EXPECT_GT(solver.cache_stats().evictions, 0u);
 }

@@ -78,6 +78,7 @@ struct BreakageTotals
   int failed_analyses = 0;       ///< analyses left undone (BreakageRound::failed_analyses)
   std::string first_failure;     ///< the first of their errors, for the run's warning
   double wall_seconds = 0.0;     ///< s, in rounds
+  CrackCacheUse cache;           ///< the crack solver's model cache, after the last round
 };
 
 class Coupler

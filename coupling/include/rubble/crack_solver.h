@@ -117,6 +117,16 @@ struct CrackFields
   double reaction_moment = 0.0;              ///< N m
 };
 
+/// What a solver's cache of per-particle models has done so far (CrackSolver::cache_use).
+/// It changes the time a run takes, never its results.
+struct CrackCacheUse
+{
+  std::size_t budget_bytes = 0; ///< 0: unlimited (CrackDef::cache_mb)
+  std::size_t peak_bytes = 0;   ///< most held at once
+  std::size_t builds = 0;       ///< models built: first use, changed shape, or evicted before
+  std::size_t evictions = 0;    ///< models dropped to keep within the budget
+};
+
 class CrackSolver
 {
 public:
@@ -138,6 +148,9 @@ public:
   /// growth) and returns the fields, with the stress at `probes` (m, body frame, inside the
   /// shape). Used by specimen runs. Default: throws rubble::Error (not offered).
   virtual CrackFields fields(const CrackAnalysisInput& input, const std::vector<Vec2>& probes);
+
+  /// The cache's use so far. Default: no cache (zeros). Thread-safe.
+  virtual CrackCacheUse cache_use() const { return {}; }
 };
 
 } // namespace rubble

@@ -271,11 +271,13 @@ struct XfemAnalysisDetail
 /// lock-free table of per-particle slots, with a mutex only for the budget's LRU list).
 ///
 /// Memory budget (CrackDef::cache_mb, MB; 0 = unlimited): after an analysis the cached models
-/// are trimmed, least recently used first, until they fit. A model in use by an analysis is
-/// never dropped. A dropped model is rebuilt on demand from the particle's shape, material and
-/// crack: an XfemModel is a function of those and the loads only (setup_system rebuilds the
-/// DoFs, matrices and factorization from scratch whenever the crack or the supports change),
-/// so results do not depend on the budget or on which models were evicted: only time does.
+/// are trimmed until they fit: stale ones (not used for two analyses per live particle) first,
+/// then the most recently used other than the one just used, which keeps part of the coupler's
+/// cyclic round cached where least-recently-used eviction would keep none of it. A model in use by
+/// an analysis is never dropped. A dropped model is rebuilt on demand from the particle's shape,
+/// material and crack: an XfemModel is a function of those and the loads only (setup_system
+/// rebuilds the DoFs, matrices and factorization from scratch whenever the crack or the supports
+/// change), so results do not depend on the budget or on which models were evicted: only time does.
 class XfemSolver final : public CrackSolver
 {
 public:
@@ -305,6 +307,7 @@ public:
     std::size_t evictions = 0;    ///< models dropped for the budget
   };
   CacheStats cache_stats() const;
+  CrackCacheUse cache_use() const override;
 
   struct Cache;
 
