@@ -134,3 +134,59 @@ TEST(ReducedBiaxial, StageByStageGivesTheReportOfOneRun)
     ASSERT_EQ(stepped.final_shapes[k].vertices(), whole.final_shapes[k].vertices()) << k;
   EXPECT_EQ(stepped.dem_cycles, whole.dem_cycles);
 }
+
+namespace
+{
+/// The shear of examples/biaxial/bd_0.5mpa.toml (the examples' contact stiffness, ring and
+/// damping) on `count` grains, to 12 %, with the given extra overrides.
+struct ExampleShear
+{
+  RunReport report;
+  ShearSummary shear;
+};
+ExampleShear shear_bd_example(int count, const std::vector<std::string>& extra = {})
+{
+  const std::string file =
+      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/examples/biaxial/bd_0.5mpa.toml";
+  std::vector<std::string> overrides = {"particles.count=" + std::to_string(count),
+                                        "stage[3].max_axial_strain_percent=12",
+                                        "output.plots=false"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  const SceneDef scene = io::read_scene_file(file, overrides);
+  BackendRegistry registry;
+  dem::register_engines(registry);
+  ExampleShear r{Simulation(scene, registry, 1).run(), {}};
+  r.shear = summarize_shear(r.report.samples, 3);
+  return r;
+}
+} // namespace
+
+TEST(ReducedBiaxial, AtTheExamplesSettingsItContractsThenDilatesAndFrictionAddsStrength)
+{
+  // The BD example at 0.5 MPa as shipped (kappa = 10000, the compliant ring, the damping in
+  // the field frame, compaction at Table 2's friction mu = 0.5) on 150 grains: the paper's
+  // Fig. 19 behaviour, contraction first, then dilation, and a peak followed by softening.
+  // And a phi_max range from the friction: the same grains without contact friction are
+  // weaker (phi_0, their interlocking alone), and friction adds less than its own angle
+  // atan(mu) to that. The upper bound is a heuristic of the stress-dilatancy kind (each
+  // contact force leans from its normal by at most atan(mu)), not a theorem: it fails a
+  // sample whose strength does not come from its contacts, e.g. one locked by its boundary.
+  const ExampleShear with = shear_bd_example(150);
+  for (const StageReport& s : with.report.stages)
+    EXPECT_TRUE(s.reached) << s.name << " stopped at max_cycles";
+  const ShearSummary& s = with.shear;
+  // Reason: over 1000 DEM cycles the volumetric strain of 150 grains in the ring moves by
+  // 0.025 % on average (a grain joining or leaving the ring); four times that is a volume
+  // change, not noise.
+  constexpr double kVolumeMargin = 1e-3;
+  EXPECT_GT(s.max_volumetric_strain, kVolumeMargin) << "contracts first";
+  EXPECT_LT(s.final_volumetric_strain, s.max_volumetric_strain - kVolumeMargin) << "then dilates";
+  EXPECT_LT(s.residual_deviatoric, s.peak_deviatoric) << "softens after its peak";
+  EXPECT_LT(s.axial_strain_at_peak, 0.12) << "the peak comes before the end of the shear";
+
+  const ExampleShear without = shear_bd_example(150, {"effects.friction.coefficient=0"});
+  const double phi_0 = without.shear.max_friction_angle * kDeg;
+  const double phi_mu = std::atan(0.5) * kDeg;
+  EXPECT_GT(s.max_friction_angle * kDeg, phi_0);
+  EXPECT_LT(s.max_friction_angle * kDeg, phi_0 + phi_mu);
+}
