@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 namespace rubble::fem
 {
@@ -28,6 +29,22 @@ constexpr std::size_t kMaxCornerCandidates = 16;
 /// Weight of the inscribed-area term in the corner score. Reason: of the order of the other
 /// terms (a corner 30 deg off 90 deg costs 0.27), so it decides ties without overruling them.
 constexpr double kInscribedAreaWeight = 4.0;
+
+/// Differences below this in a corner's angle (rad), in a corner set's score, or of a node
+/// count from a half-integer are ties, broken by the vertex order (and halves rounded up).
+/// Reason: the rounding of the vertices (an ulp, ~1e-16 relative) moves angles, scores and
+/// arc-length fractions by ~1e-14, and on a regular polygon many choices are equal in exact
+/// arithmetic, so without it an ulp of the input decides the mesh (numpy's and libm's cos/sin
+/// gave different meshes of the Brazilian 20-gon); a real preference is far larger.
+constexpr double kMeshTie = 1e-9;
+
+/// x rounded to the nearest integer; within kMeshTie of a half, up (as std::lround rounds
+/// an exact positive half).
+int round_ties_up(double x)
+{
+  const double f = std::floor(x);
+  return static_cast<int>(x - f >= 0.5 - kMeshTie ? f + 1.0 : f);
+}
 
 double interior_angle(const std::vector<Vec2>& v, std::size_t i)
 {
@@ -56,7 +73,7 @@ std::vector<Vec2> arc_nodes(const std::vector<Vec2>& v, std::size_t c0, std::siz
   k_of.front() = 0;
   k_of.back() = n;
   for (std::size_t k = 1; k <= m; ++k)
-    k_of[k] = std::clamp(static_cast<int>(std::lround(s[k] / length * n)), 1, n - 1);
+    k_of[k] = std::clamp(round_ties_up(s[k] / length * n), 1, n - 1);
   for (std::size_t k = 1; k <= m; ++k)
     k_of[k] = std::max(k_of[k], k_of[k - 1] + 1);
   for (std::size_t k = m; k >= 1; --k)
@@ -133,17 +150,30 @@ QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cell
   const std::size_t nv = v.size();
 
   // Corner choice: exhaustive over the candidates, score = angle deviation from 90 degrees
-  // plus imbalance of opposite sides.
+  // plus imbalance of opposite sides. Ties (equal within kMeshTie: on a regular polygon the
+  // rotations of the best square) go by the vertex order, counted from vertex `tie_origin`,
+  // about 0.15 turn after the first: a polygon listed from a loaded vertex, as a Brazilian
+  // disk is from its top, then gets its corners off the loads (a corner cell under a point
+  // load is distorted: 10 % error in the disk's centre stress).
+  const std::size_t tie_origin = (3 * nv + 10) / 20;
+  auto tie_rank = [&](std::size_t i) { return (i + nv - tie_origin) % nv; };
   std::vector<std::size_t> candidates(nv);
   std::iota(candidates.begin(), candidates.end(), 0);
   if (nv > kMaxCornerCandidates)
   {
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     [&](std::size_t a, std::size_t b)
-                     { return interior_angle(v, a) < interior_angle(v, b); });
+    // Sharpest first; equal angles (an integer key within kMeshTie, so that the order is a
+    // strict weak one) in tie order.
+    auto key = [&](std::size_t i) { return std::llround(interior_angle(v, i) / kMeshTie); };
+    std::sort(candidates.begin(), candidates.end(),
+              [&](std::size_t a, std::size_t b)
+              { return std::pair(key(a), tie_rank(a)) < std::pair(key(b), tie_rank(b)); });
     candidates.resize(kMaxCornerCandidates);
     std::sort(candidates.begin(), candidates.end());
   }
+  // The tie order of a corner set: where its first corner at or after tie_origin is.
+  auto set_rank = [&](const std::array<std::size_t, 4>& k) {
+    return std::min({tie_rank(k[0]), tie_rank(k[1]), tie_rank(k[2]), tie_rank(k[3])});
+  };
   const std::size_t nc = candidates.size();
   double best = std::numeric_limits<double>::infinity();
   std::array<std::size_t, 4> corner{0, 1, 2, 3};
@@ -168,7 +198,8 @@ QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cell
           // the square of a regular polygon (breaks the ties of the terms above).
           const double quad_area = 0.5 * std::abs(cross(v[k[2]] - v[k[0]], v[k[3]] - v[k[1]]));
           score += kInscribedAreaWeight * (1.0 - quad_area / polygon.area());
-          if (score < best)
+          if (score < best - kMeshTie ||
+              (score <= best + kMeshTie && set_rank(k) < set_rank(corner)))
           {
             best = score;
             corner = k;
@@ -184,8 +215,8 @@ QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cell
                               interior_vertex_count(nv, corner[2], corner[3]) + 1});
   const int min_t = std::max({kMinCellsPerSide, interior_vertex_count(nv, corner[1], corner[2]) + 1,
                               interior_vertex_count(nv, corner[3], corner[0]) + 1});
-  int n_t = std::max(min_t, static_cast<int>(std::lround(std::sqrt(target_cells * lt / ls))));
-  int n_s = std::max(min_s, static_cast<int>(std::lround(static_cast<double>(target_cells) / n_t)));
+  int n_t = std::max(min_t, round_ties_up(std::sqrt(target_cells * lt / ls)));
+  int n_s = std::max(min_s, round_ties_up(static_cast<double>(target_cells) / n_t));
 
   const std::vector<Vec2> bottom = arc_nodes(v, corner[0], corner[1], n_s);
   const std::vector<Vec2> right = arc_nodes(v, corner[1], corner[2], n_t);
@@ -242,8 +273,9 @@ CellMesh make_structured_mesh(const ConvexPolygon& polygon, int target_cells, bo
   QuadMesh quads = make_structured_quad_mesh(
       polygon, triangles ? std::max(4, (target_cells + 1) / 2) : target_cells);
   out.nodes = std::move(quads.nodes);
-  for (const auto& c : quads.cells)
+  for (std::size_t k = 0; k < quads.cells.size(); ++k)
   {
+    const auto& c = quads.cells[k];
     if (!triangles)
     {
       out.cells.push_back({c[0], c[1], c[2], c[3]});
@@ -254,7 +286,15 @@ CellMesh make_structured_mesh(const ConvexPolygon& polygon, int target_cells, bo
                &p3 = out.nodes[c[3]];
     const double d03 = std::min(cross(p1 - p0, p3 - p0), cross(p3 - p0, p2 - p0));
     const double d12 = std::min(cross(p1 - p0, p2 - p0), cross(p3 - p1, p2 - p1));
-    if (d03 >= d12)
+    // Equal within kMeshTie (relative; a symmetric cell): alternating with the cell's
+    // parity, so that a symmetric region gets criss-crossed diagonals, not all one way (a
+    // one-way triangulation is anisotropic: -39 % in the Brazilian disk's centre sigma_x at 50
+    // p1 triangles, against -9 % criss-crossed).
+    const double tie = kMeshTie * (std::abs(d03) + std::abs(d12));
+    const std::size_t i = k % static_cast<std::size_t>(quads.n_s),
+                      j = k / static_cast<std::size_t>(quads.n_s);
+    const bool take_03 = std::abs(d03 - d12) <= tie ? (i + j) % 2 == 0 : d03 > d12;
+    if (take_03)
     {
       out.cells.push_back({c[0], c[1], c[3]});
       out.cells.push_back({c[0], c[3], c[2]});

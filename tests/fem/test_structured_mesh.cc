@@ -68,5 +68,39 @@ TEST(StructuredMesh, CellCountFollowsTarget)
   }
 }
 
+TEST(StructuredMesh, AnUlpOfTheVerticesDoesNotChangeTheMesh)
+{
+  // On a regular polygon many corner sets score the same in exact arithmetic; the rounding
+  // of the vertices must not decide between them (numpy's and libm's cos/sin, an ulp apart,
+  // once gave two meshes of the Brazilian disk). Each vertex moved by a few ulps gives the
+  // same mesh: the same cells, and every node where it was, up to that rounding.
+  constexpr double kNodeTolerance = 1e-12; // relative to the size; ulps are 1e-16
+  for (int n : {8, 12, 20, 40})
+  {
+    const ConvexPolygon exact = regular(n, 0.05);
+    std::vector<Vec2> moved = exact.vertices();
+    for (std::size_t i = 0; i < moved.size(); ++i)
+    {
+      const double up = i % 3 == 0 ? 1.0 : -1.0;
+      for (int k = 0; k < 1 + static_cast<int>(i % 4); ++k)
+      {
+        moved[i].x() = std::nextafter(moved[i].x(), up * 1.0);
+        moved[i].y() = std::nextafter(moved[i].y(), -up * 1.0);
+      }
+    }
+    for (bool triangles : {false, true})
+    {
+      const CellMesh a = make_structured_mesh(exact, 120, triangles);
+      const CellMesh b = make_structured_mesh(ConvexPolygon(moved), 120, triangles);
+      ASSERT_EQ(a.cells, b.cells) << n << "-gon, triangles " << triangles;
+      ASSERT_EQ(a.nodes.size(), b.nodes.size());
+      double worst = 0.0;
+      for (std::size_t i = 0; i < a.nodes.size(); ++i)
+        worst = std::max(worst, (a.nodes[i] - b.nodes[i]).norm());
+      EXPECT_LT(worst, kNodeTolerance * exact.length_scale()) << n << "-gon";
+    }
+  }
+}
+
 } // namespace
 } // namespace rubble::fem

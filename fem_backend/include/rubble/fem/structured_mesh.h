@@ -37,6 +37,11 @@ struct QuadMesh
 
 /// Meshes `polygon` with about `target_cells` quadrilaterals (>= 4). Throws rubble::Error if
 /// no valid mesh results (not seen for convex input; it would be a bug).
+/// The mesh is a function of the vertex list, not of its rounding: choices that are equal in
+/// exact arithmetic (on a regular polygon, which four vertices are the corners) go to the
+/// vertex order, so a mesh turns with its polygon. On a regular n-gon the corners start about
+/// 0.15 turn after the first vertex (vertex 3 of 20), so that a polygon listed from a loaded
+/// vertex, as a Brazilian disk is from its top, has no corner under its loads.
 QuadMesh make_structured_quad_mesh(const ConvexPolygon& polygon, int target_cells);
 
 /// A mesh of one polygon in the form the XFEM model takes (no deal.II types).
