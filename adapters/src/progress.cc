@@ -124,6 +124,9 @@ void RunEstimate::update(const RunProgress& p, double now)
     const StageDef& st = scene_.stages[k];
     if (static_cast<int>(k) != stage_)
     {
+      // A stage starts where the previous one ended (its first report comes a check
+      // interval later).
+      const std::int64_t start = stage_ >= 0 ? last_cycle_ : 0;
       if (stage_ >= 0)
       {
         done_cycles_[static_cast<std::size_t>(stage_)] =
@@ -132,7 +135,7 @@ void RunEstimate::update(const RunProgress& p, double now)
           compaction_cycles_ = done_cycles_[static_cast<std::size_t>(stage_)];
       }
       stage_ = static_cast<int>(k);
-      stage_first_cycle_ = x.cycle;
+      stage_first_cycle_ = start;
       stage_fraction_ = 0.0;
       stage_unbalanced_ = x.unbalanced;
     }
@@ -270,7 +273,9 @@ void ProgressBar::update(const RunProgress& p)
     if (mode_ == Mode::log)
       log_stage_end();
     stage_start_ = now;
-    stage_first_cycle_ = p.sample ? p.sample->cycle : 0;
+    // The stage starts where the previous one's last sample ended, not at its own first
+    // report, which comes a check interval later.
+    stage_first_cycle_ = has_sample_ ? last_sample_.cycle : 0;
   }
   estimate_.update(p, now);
   last_ = p;

@@ -380,6 +380,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
       // generated, cracked particles alive at the end.
       const int n0 = static_cast<int>(report.particles.shapes.size());
       j["n_broken"] = report.breakage.broken;
+      j["grains_broken"] = grains_broken(report.particles.shapes.size(), report.final_fragment);
       j["n_cracked"] = report.n_cracked;
       j["n_particles_final"] = static_cast<int>(report.final_shapes.size());
       j["breakage_percent"] = n0 > 0 ? 100.0 * report.breakage.broken / n0 : 0.0;

@@ -71,8 +71,10 @@ std::string key_results(const SceneDef& scene, const RunReport& r, const std::st
     if (r.crack_solver_built && !r.particles.shapes.empty())
     {
       const double n0 = static_cast<double>(r.particles.shapes.size());
-      t += line("  breakage: %d of %zu grains broken (%.1f %%), %d cracked", r.breakage.broken,
-                r.particles.shapes.size(), 100.0 * r.breakage.broken / n0, r.n_cracked);
+      const int grains = grains_broken(r.particles.shapes.size(), r.final_fragment);
+      t += line("  breakage: %d of %zu grains broken (%.1f %%), %d breakage events, %d cracked",
+                grains, r.particles.shapes.size(), 100.0 * grains / n0, r.breakage.broken,
+                r.n_cracked);
       if (!scene.output.sieve_sizes.empty() && !r.final_shapes.empty())
         t += line(", Marsal's Bg %.2f %%",
                   sieve_analysis(sieved_grains(r.particles.shapes), sieved_grains(r.final_shapes),

@@ -147,4 +147,12 @@ std::vector<Trajectory> trajectories(const std::vector<TrajectoryFrame>& frames)
   return out;
 }
 
+int grains_broken(std::size_t n_initial, const std::vector<char>& final_fragment)
+{
+  std::size_t whole = 0;
+  for (const char f : final_fragment)
+    whole += f ? 0 : 1;
+  return static_cast<int>(n_initial - std::min(whole, n_initial));
+}
+
 } // namespace rubble

@@ -1,5 +1,6 @@
 // A small BE run, as a user runs it (scene file -> Simulation with the polygon engine and the
 // XFEM solver): grains really break, area is conserved, and nothing becomes non-finite.
+#include "rubble/breakage_measures.h"
 #include "rubble/dem/register.h"
 #include "rubble/fem/register.h"
 #include "rubble/fem/xfem_solver.h"
@@ -55,6 +56,13 @@ TEST(BreakageRun, GrainsBreakAndAreaIsConserved)
   EXPECT_GT(r.stages.back().breakage_rounds, 0);
   // Each event replaces one particle by two.
   EXPECT_EQ(r.final_shapes.size(), r.particles.shapes.size() + r.breakage.broken);
+  // Grains broken: at least one, at most one per event. Each event turns one particle into
+  // two, so the fragments at the end number the events plus the grains they came from.
+  const int grains = grains_broken(r.particles.shapes.size(), r.final_fragment);
+  EXPECT_GT(grains, 0);
+  EXPECT_LE(grains, r.breakage.broken);
+  const auto pieces = std::count(r.final_fragment.begin(), r.final_fragment.end(), char{1});
+  EXPECT_EQ(pieces, r.breakage.broken + grains);
 
   // Area: the pieces of every split add up to their parent (rubble::split, 1e-12), over at
   // most a few dozen events: 1e-10 of the total.

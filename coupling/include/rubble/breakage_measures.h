@@ -122,4 +122,10 @@ struct Trajectory
 /// order of first appearance, then of id. A fragment that itself broke is a fragment.
 std::vector<Trajectory> trajectories(const std::vector<TrajectoryFrame>& frames);
 
+/// The original grains that broke at least once: `n_initial` less the final particles that
+/// are not fragments (`final_fragment`[i] = 1 for a piece of a broken grain). A count of
+/// grains, not of breakage events: a fragment that breaks again is one more event, no more
+/// grains.
+int grains_broken(std::size_t n_initial, const std::vector<char>& final_fragment);
+
 } // namespace rubble
