@@ -396,7 +396,6 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
       j["crack_analyses_failed"] = report.breakage.failed_analyses;
       j["breakage_wall_time_s"] = report.breakage.wall_seconds;
       // What the crack-model cache did: its budget changes the time, never the results.
-      // (Its peak bytes are left out: with a budget and threads they depend on timing.)
       const CrackCacheUse& c = report.breakage.cache;
       j["crack_cache"] = {{"budget_mb", static_cast<double>(c.budget_bytes) / (1 << 20)},
                           {"models_built", c.builds},

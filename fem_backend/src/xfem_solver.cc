@@ -31,8 +31,8 @@ struct XfemSolver::Cache
     MaterialDef material;
     double thickness = 0.0;
     std::unique_ptr<XfemModel> model;
-    // The budget's least-recently-used list (guarded by `lru_mutex`): a slot whose model is
-    // being analysed is not in it (`in_use`), so it is never evicted.
+    // The budget's recency list (guarded by `lru_mutex`; Cache::victim picks from it): a slot
+    // whose model is being analysed is not in it (`in_use`), so it is never evicted.
     std::size_t bytes = 0;      ///< model->memory_bytes() when it was last released
     std::uint64_t last_use = 0; ///< the cache's clock when it was last released
     Slot* newer = nullptr;
@@ -283,7 +283,7 @@ XfemSolver::CacheStats XfemSolver::cache_stats() const
 CrackCacheUse XfemSolver::cache_use() const
 {
   const CacheStats s = cache_stats();
-  return CrackCacheUse{s.budget_bytes, s.peak_bytes, s.builds, s.evictions};
+  return CrackCacheUse{s.budget_bytes, s.builds, s.evictions};
 }
 
 XfemSolver::~XfemSolver() = default;

@@ -17,14 +17,20 @@ namespace
 {
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
-RunReport run_reduced_biaxial(const std::vector<std::string>& overrides = {})
+/// Runs the scene file at `path` (relative to the source tree) as a user runs it.
+RunReport run_scene(const std::string& path, const std::vector<std::string>& overrides = {},
+                    int threads = 0)
 {
-  const std::string file =
-      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/tests/data/reduced_biaxial.toml";
+  const std::string file = std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/" + path;
   const SceneDef scene = io::read_scene_file(file, overrides);
   BackendRegistry registry;
   dem::register_engines(registry);
-  return Simulation(scene, registry).run();
+  return Simulation(scene, registry, threads).run();
+}
+
+RunReport run_reduced_biaxial(const std::vector<std::string>& overrides = {})
+{
+  return run_scene("tests/data/reduced_biaxial.toml", overrides);
 }
 } // namespace
 
@@ -146,16 +152,11 @@ struct ExampleShear
 };
 ExampleShear shear_bd_example(int count, const std::vector<std::string>& extra = {})
 {
-  const std::string file =
-      std::string(std::getenv("RUBBLE_SOURCE_DIR")) + "/examples/biaxial/bd_0.5mpa.toml";
   std::vector<std::string> overrides = {"particles.count=" + std::to_string(count),
                                         "stage[3].max_axial_strain_percent=12",
                                         "output.plots=false"};
   overrides.insert(overrides.end(), extra.begin(), extra.end());
-  const SceneDef scene = io::read_scene_file(file, overrides);
-  BackendRegistry registry;
-  dem::register_engines(registry);
-  ExampleShear r{Simulation(scene, registry, 1).run(), {}};
+  ExampleShear r{run_scene("examples/biaxial/bd_0.5mpa.toml", overrides, 1), {}};
   r.shear = summarize_shear(r.report.samples, 3);
   return r;
 }

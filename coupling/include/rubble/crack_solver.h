@@ -122,7 +122,6 @@ struct CrackFields
 struct CrackCacheUse
 {
   std::size_t budget_bytes = 0; ///< 0: unlimited (CrackDef::cache_mb)
-  std::size_t peak_bytes = 0;   ///< most held at once
   std::size_t builds = 0;       ///< models built: first use, changed shape, or evicted before
   std::size_t evictions = 0;    ///< models dropped to keep within the budget
 };
