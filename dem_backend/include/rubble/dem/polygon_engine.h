@@ -233,7 +233,11 @@ private:
   };
   PoolHolder pool_;
   int threads_ = 1;
-  struct ThreadScratch
+  /// One thread's contacts and overlap workspace, on cache lines of its own: intersect()
+  /// writes its Overlap for every candidate pair, and side by side the two threads' writes
+  /// would share lines (false sharing; no difference measured on the 2-core machine, whose
+  /// cross-core latency dominates: docs/studies/scaling/README.md).
+  struct alignas(64) ThreadScratch
   {
     std::vector<Contact> contacts;
     Overlap overlap;
