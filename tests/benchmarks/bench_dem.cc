@@ -6,14 +6,19 @@
 // BM_DensePile1194_2Threads steps the polygon engine on two threads (set_threads); its
 // rates are per wall-clock second (UseRealTime). BM_DensePile5000 and its two-thread form:
 // the same with 5000 grains, for the cost per particle-step against the number of grains.
+// BM_CoreToCoreRoundTrip measures the machine, not the engine: what a datum shared between
+// two threads costs, which sets what the second thread can give.
 // Reports DEM steps per second, particle-steps per second (items_per_second) and wall time
 // per simulated second.
 #include "rubble/dem/box2d_engine.h"
 #include "rubble/dem/polygon_engine.h"
 #include "rubble/geometry/particle_generator.h"
 
+#include <atomic>
 #include <benchmark/benchmark.h>
+#include <cstdint>
 #include <memory>
+#include <thread>
 
 using namespace rubble;
 
@@ -110,5 +115,42 @@ static void BM_DensePile1194_Box2d(benchmark::State& state)
   run_pile(state, *engine, 1194);
 }
 BENCHMARK(BM_DensePile1194_Box2d)->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Not the engine: the machine. Two threads hand one cache line back and forth (each waits
+// for the other's store); the time per round trip is what every datum costs that one thread
+// writes and the other reads in the same step, and so what the second core can give
+// (docs/studies/scaling/README.md: 335-415 ns on this virtual machine in an hour when two
+// threads stepped the pile barely faster than one).
+static void BM_CoreToCoreRoundTrip(benchmark::State& state)
+{
+  alignas(64) std::atomic<std::int64_t> line{0};
+  std::atomic<bool> stop{false};
+  std::thread other(
+      [&]
+      {
+        for (std::int64_t seen = 0; !stop.load(std::memory_order_relaxed);)
+        {
+          const std::int64_t v = line.load(std::memory_order_acquire);
+          if (v > seen && v % 2 == 1)
+          {
+            line.store(v + 1, std::memory_order_release);
+            seen = v + 1;
+          }
+        }
+      });
+  std::int64_t v = 0;
+  for (auto _ : state)
+  {
+    line.store(++v, std::memory_order_release); // odd: the other thread's turn
+    while (line.load(std::memory_order_acquire) != v + 1)
+    {
+    }
+    ++v;
+  }
+  stop.store(true);
+  other.join();
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CoreToCoreRoundTrip)->Unit(benchmark::kNanosecond)->MinTime(1.0)->UseRealTime();
 
 BENCHMARK_MAIN();
