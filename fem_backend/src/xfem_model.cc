@@ -256,8 +256,25 @@ struct XfemModel::Impl
   d2::DoFHandler<2> dof_handler;
   const std::array<std::vector<int>, 2>&local_comp, &local_k; // per fe index: component, shape
   d2::AffineConstraints<double> constraints;
+  // The assembled matrices live only while the system is set up: once K_cond is factorized
+  // and the rows of K_full that give the reactions are copied (reaction_rows), both are
+  // released with their sparsity, a quarter of a cached model's memory (issue 16: the
+  // 120-cell grain of bench_xfem 352 -> 261 kB). A changed crack or support sets them up again.
   d2::SparsityPattern sparsity;
   d2::SparseMatrix<double> K_full, K_cond;
+  /// Per constrained DoF, in the order compute_reactions() visits them (node, component):
+  /// its row of K_full, in deal.II's order (diagonal first, then ascending columns), so that
+  /// the reactions are summed exactly as from K_full itself.
+  struct ReactionRow
+  {
+    unsigned node;
+    int comp;
+    unsigned dof;
+    unsigned begin, end; // into reaction_column / reaction_value
+  };
+  std::vector<ReactionRow> reaction_rows;
+  std::vector<unsigned> reaction_column;
+  std::vector<double> reaction_value;
   // Factorization of the condensed matrix. Eigen's simplicial LDL^T (AMD ordering) rather
   // than deal.II's SparseDirectUMFPACK: measured on the 120-cell benchmark particle, UMFPACK's
   // solve (with its iterative refinement) took ~30 us of a 56 us re-analysis.
@@ -1085,6 +1102,28 @@ struct XfemModel::Impl
     }
     ++n_factorizations;
 
+    reaction_rows.clear();
+    reaction_column.clear();
+    reaction_value.clear();
+    for (unsigned n = 0; n < nodes.size(); ++n)
+      for (int comp = 0; comp < 2; ++comp)
+      {
+        const unsigned dof = node_dof[n][comp];
+        if (dof == UINT32_MAX || !constraints.is_constrained(dof))
+          continue;
+        const unsigned begin = static_cast<unsigned>(reaction_column.size());
+        for (auto it = K_full.begin(dof); it != K_full.end(dof); ++it)
+        {
+          reaction_column.push_back(static_cast<unsigned>(it->column()));
+          reaction_value.push_back(it->value());
+        }
+        reaction_rows.push_back(
+            {n, comp, dof, begin, static_cast<unsigned>(reaction_column.size())});
+      }
+    K_full.clear();
+    K_cond.clear();
+    sparsity.reinit(0, 0, 0);
+
     condense_lines.clear();
     for (const auto& line : constraints.get_lines())
     {
@@ -1323,27 +1362,22 @@ struct XfemModel::Impl
   void compute_reactions()
   {
     reactions = Reactions{};
-    for (unsigned n = 0; n < nodes.size(); ++n)
+    for (std::size_t k = 0; k < reaction_rows.size();)
     {
+      // The rows of one node (one or both components).
+      const unsigned n = reaction_rows[k].node;
       Vec2 R(0, 0);
-      bool any = false;
-      for (int comp = 0; comp < 2; ++comp)
+      for (; k < reaction_rows.size() && reaction_rows[k].node == n; ++k)
       {
-        const unsigned dof = node_dof[n][comp];
-        if (dof == UINT32_MAX || !constraints.is_constrained(dof))
-          continue;
-        double r = -rhs_full(dof);
-        for (auto it = K_full.begin(dof); it != K_full.end(dof); ++it)
-          r += it->value() * u(it->column());
-        R[comp] = r;
-        any = true;
+        const ReactionRow& row = reaction_rows[k];
+        double r = -rhs_full(row.dof);
+        for (unsigned e = row.begin; e < row.end; ++e)
+          r += reaction_value[e] * u(reaction_column[e]);
+        R[row.comp] = r;
       }
-      if (any)
-      {
-        reactions.nodal.emplace_back(n, R);
-        reactions.force += R;
-        reactions.moment += cross(nodes[n] - centroid, R);
-      }
+      reactions.nodal.emplace_back(n, R);
+      reactions.force += R;
+      reactions.moment += cross(nodes[n] - centroid, R);
     }
   }
 
@@ -1749,7 +1783,8 @@ std::size_t XfemModel::memory_bytes() const
        bytes(m.cell_centroid) + bytes(m.cell_area) + bytes(m.cell_reach) + bytes(m.cell_quad) +
        bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) + bytes(m.node_enriched) +
        bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) + bytes(m.results) +
-       bytes(m.prescribed) + bytes(m.reactions.nodal);
+       bytes(m.prescribed) + bytes(m.reactions.nodal) + bytes(m.reaction_rows) +
+       bytes(m.reaction_column) + bytes(m.reaction_value);
   for (const auto& nc : m.node_cells)
     b += sizeof(nc) + bytes(nc);
   for (const CellCrack& cc : m.crack_cells)

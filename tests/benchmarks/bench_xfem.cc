@@ -1,7 +1,8 @@
 // Benchmarks of the XFEM crack solver on one paper-sized particle (a 45 mm octagon, about
 // 120 cells, 4 contact loads in equilibrium, below failure so that no crack starts):
 //   first analysis:  mesh, DoFs, assembly, factorization, solve, safety factors;
-//   re-analysis:     the same particle under changed loads (cached model, crack unchanged):
+//   re-analysis:     the same particle under changed loads (cached model, crack unchanged;
+//                    model_kB: what the cached model counts against crack.cache_mb):
 //                    right-hand side, back substitution, element stresses, safety factors.
 //   build/tests/benchmarks/bench_xfem --benchmark_out=bench_xfem.json
 //
@@ -100,6 +101,8 @@ void BM_XfemReanalysis(benchmark::State& state)
   state.counters["cells"] = static_cast<double>(m->n_cells());
   state.counters["dofs"] = static_cast<double>(m->n_dofs());
   state.counters["factorizations"] = m->n_factorizations();
+  // What the cached model costs the crack.cache_mb budget (XfemModel::memory_bytes).
+  state.counters["model_kB"] = static_cast<double>(m->memory_bytes()) / 1024.0;
 }
 BENCHMARK(BM_XfemReanalysis)->Unit(benchmark::kMicrosecond);
 
