@@ -280,6 +280,11 @@ void PolygonEngine::for_each_part(Range& range)
 
 ParticleId PolygonEngine::add_particle(const ParticleDef& def)
 {
+  return add_slot(def, false);
+}
+
+ParticleId PolygonEngine::add_slot(const ParticleDef& def, bool fragment)
+{
   require(def.material >= 0 && def.material < static_cast<int>(def_.materials.size()),
           "particle material index " + std::to_string(def.material) + " is not defined", "",
           kWhere);
@@ -339,7 +344,7 @@ ParticleId PolygonEngine::add_particle(const ParticleDef& def)
   inertia_[i] = m.density * s.polar_moment() * def_.dem.thickness;
   inv_mass_[i] = def.fixed ? 0.0 : 1.0 / mass_[i];
   inv_inertia_[i] = def.fixed ? 0.0 : 1.0 / inertia_[i];
-  if (!def.fixed && !adding_fragment_ && (intact_min_mass_ == 0.0 || mass_[i] < intact_min_mass_))
+  if (!def.fixed && !fragment && (intact_min_mass_ == 0.0 || mass_[i] < intact_min_mass_))
     intact_min_mass_ = mass_[i];
   // Vertices: appended to the pools; the range of a removed particle is garbage until the
   // pools are compacted (see remove_particle).
@@ -948,9 +953,8 @@ void PolygonEngine::apply_breakage(const std::vector<BreakageEvent>& events,
     {
       // The parent's rigid-body velocity field at the child's centroid.
       const Vec2 r = child->centroid() - x;
-      adding_fragment_ = true;
-      const ParticleId id = add_particle(ParticleDef{*child, material, v + w * perp(r), w, fixed});
-      adding_fragment_ = false;
+      const ParticleId id =
+          add_slot(ParticleDef{*child, material, v + w * perp(r), w, fixed}, true);
       children.push_back(id);
       scale_fragment_mass(id.index);
     }

@@ -132,6 +132,9 @@ private:
   void refresh_time_step() const;
   /// Raises fragment i's mass to dem.fragment_mass_floor x intact_min_mass_ if it is lighter.
   void scale_fragment_mass(std::uint32_t i);
+  /// add_particle, for a user's particle or (fragment) a piece made by apply_breakage, which
+  /// does not lower intact_min_mass_.
+  ParticleId add_slot(const ParticleDef& def, bool fragment);
   PolygonView world_view(std::uint32_t i) const;
   void update_ring();
   /// The compliant ring's force on boundary particle i (spring and damper), N.
@@ -159,7 +162,6 @@ private:
   /// kg, the lightest free particle added outside apply_breakage (0 before any): the
   /// reference of dem.fragment_mass_floor.
   double intact_min_mass_ = 0.0;
-  bool adding_fragment_ = false;     ///< add_particle called from apply_breakage
   std::vector<double> area_, polar_; ///< m^2, m^4 of the shape
   std::vector<double> radius_;       ///< m, largest distance from the centroid to a vertex
   std::vector<std::uint32_t> vertex_begin_, vertex_count_;
