@@ -256,6 +256,7 @@ void PolygonEngine::set_threads(int n)
     return;
   pool_.pool.reset();
   threads_ = n;
+  scratch_current_ = false;
   if (n > 1)
     pool_.pool = std::make_unique<WorkerPool>(n);
   scratch_.resize(static_cast<std::size_t>(n));
@@ -266,11 +267,11 @@ void PolygonEngine::for_each_part(Range& range)
 {
   const std::size_t n = alive_.size();
   if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
-    return range(0, static_cast<std::uint32_t>(n));
+    return range(0, static_cast<std::uint32_t>(n), 0);
   auto task = [&](int t)
   {
     const auto [a, b] = part(n, t, threads_);
-    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b));
+    range(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b), t);
   };
   pool_->run(task);
 }
@@ -504,7 +505,7 @@ void PolygonEngine::step(int n_cycles)
 
 void PolygonEngine::update_world_geometry()
 {
-  auto range = [this](std::uint32_t first, std::uint32_t last)
+  auto range = [this](std::uint32_t first, std::uint32_t last, int)
   {
     for (std::uint32_t i = first; i < last; ++i)
     {
@@ -536,16 +537,15 @@ PolygonView PolygonEngine::world_view(std::uint32_t i) const
 
 bool PolygonEngine::moved_beyond_skin() const
 {
-  const double limit2 = 0.25 * skin_ * skin_;
-  for (std::uint32_t i = 0; i < alive_.size(); ++i)
-    if (alive_[i])
-    {
-      const double d = (position_[i] - verlet_position_[i]).norm() +
-                       std::abs(angle_[i] - verlet_angle_[i]) * radius_[i];
-      if (d * d > limit2)
-        return true;
-    }
-  return false;
+  // Measured by integrate() for each part, as it moved the particles.
+  return std::any_of(part_moved_.begin(), part_moved_.end(), [](unsigned char m) { return m; });
+}
+
+bool PolygonEngine::moved_beyond_skin(std::uint32_t i) const
+{
+  const double d = (position_[i] - verlet_position_[i]).norm() +
+                   std::abs(angle_[i] - verlet_angle_[i]) * radius_[i];
+  return d * d > 0.25 * skin_ * skin_;
 }
 
 void PolygonEngine::find_candidate_pairs()
@@ -556,6 +556,7 @@ void PolygonEngine::find_candidate_pairs()
   small_.clear();
   large_.clear();
   pairs_stale_ = false;
+  scratch_current_ = false; // the threads' ranges of pairs_ change
   double r_min = 0.0;
   for (std::uint32_t i = 0; i < alive_.size(); ++i)
     if (alive_[i] && !fixed_[i])
@@ -682,20 +683,20 @@ void PolygonEngine::find_candidate_pairs()
 }
 
 void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
-                                      Overlap& overlap)
+                                      Overlap& overlap, const std::vector<Contact>& previous)
 {
   const double kn = def_.dem.normal_stiffness, kt = def_.dem.tangential_stiffness;
   const bool viscous = def_.effects.viscous_damping.has_value();
   const double zeta = viscous ? def_.effects.viscous_damping->ratio : 0.0;
   const bool tangential = friction_ > 0.0 && kt > 0.0;
 
-  // previous_ is sorted by key, as pairs_ is: the merge starts at the range's first pair.
+  // previous is sorted by key, as pairs_ is: the merge starts at the range's first pair.
   std::size_t p = 0;
   if (begin < end && begin > 0)
-    p = static_cast<std::size_t>(std::lower_bound(previous_.begin(), previous_.end(), pairs_[begin],
+    p = static_cast<std::size_t>(std::lower_bound(previous.begin(), previous.end(), pairs_[begin],
                                                   [](const Contact& c, std::uint64_t key)
                                                   { return c.key < key; }) -
-                                 previous_.begin());
+                                 previous.begin());
   for (std::size_t k = begin; k < end; ++k)
   {
     const std::uint64_t key = pairs_[k];
@@ -756,13 +757,13 @@ void PolygonEngine::contacts_of_range(std::size_t begin, std::size_t end, std::v
 
     if (tangential && !smooth_[i] && !smooth_[j])
     {
-      while (p < previous_.size() && previous_[p].key < key)
+      while (p < previous.size() && previous[p].key < key)
         ++p;
       Vec2 ft = Vec2::Zero();
-      if (p < previous_.size() && previous_[p].key == key)
+      if (p < previous.size() && previous[p].key == key)
       {
         // Rotate the stored spring into the current tangent plane, keeping its magnitude.
-        const Vec2 old = previous_[p].tangential_force;
+        const Vec2 old = previous[p].tangential_force;
         ft = old - old.dot(c.normal) * c.normal;
         const double n_old = old.norm(), n_new = ft.norm();
         if (n_new > 0.0)
@@ -798,19 +799,26 @@ void PolygonEngine::compute_contact_forces()
   contacts_.clear();
   const std::size_t n = pairs_.size();
   if (!pool_ || alive_.size() < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
-    contacts_of_range(0, n, contacts_, overlap_);
+  {
+    contacts_of_range(0, n, contacts_, overlap_, previous_);
+    scratch_current_ = false;
+  }
   else
   {
     // Each thread its contiguous range of the sorted pairs; the ranges joined in order give
-    // the same list as one thread.
+    // the same list as one thread. While the ranges stay, each thread's own contacts of the
+    // step before hold all the springs of its range.
+    const bool own = scratch_current_;
     auto task = [&](int t)
     {
       const auto [a, b] = part(n, t, threads_);
       ThreadScratch& sc = scratch_[static_cast<std::size_t>(t)];
+      sc.previous.swap(sc.contacts);
       sc.contacts.clear();
-      contacts_of_range(a, b, sc.contacts, sc.overlap);
+      contacts_of_range(a, b, sc.contacts, sc.overlap, own ? sc.previous : previous_);
     };
     pool_->run(task);
+    scratch_current_ = true;
     for (const ThreadScratch& sc : scratch_)
       contacts_.insert(contacts_.end(), sc.contacts.begin(), sc.contacts.end());
   }
@@ -837,8 +845,14 @@ void PolygonEngine::integrate()
   const bool compliant = def_.dem.ring_stiffness > 0.0;
   const bool field_frame = alpha > 0.0 && def_.effects.local_damping->frame == DampingFrame::field;
   const double field_spin = field_frame ? 0.5 * (gradient_(1, 0) - gradient_(0, 1)) : 0.0;
-  auto range = [&](std::uint32_t first, std::uint32_t last)
+  // Whether a particle moved beyond half the skin since the pair list was made, per part,
+  // for the next step (with a stale list the next step rebuilds it anyway).
+  const bool watch = !pairs_stale_ && verlet_position_.size() == alive_.size();
+  if (part_moved_.size() != static_cast<std::size_t>(threads_))
+    part_moved_.assign(static_cast<std::size_t>(threads_), 0);
+  auto range = [&](std::uint32_t first, std::uint32_t last, int part)
   {
+    unsigned char moved = 0;
     for (std::uint32_t i = first; i < last; ++i)
     {
       if (!alive_[i])
@@ -887,8 +901,12 @@ void PolygonEngine::integrate()
       }
       position_[i] += velocity_[i] * dt;
       angle_[i] += angular_velocity_[i] * dt;
+      if (watch && !moved && moved_beyond_skin(i))
+        moved = 1;
     }
+    part_moved_[static_cast<std::size_t>(part)] = moved;
   };
+  std::fill(part_moved_.begin(), part_moved_.end(), 0);
   for_each_part(range);
 }
 

@@ -125,7 +125,8 @@ private:
   std::uint32_t slot_of(ParticleId id) const;
   void update_world_geometry();
   void find_candidate_pairs();
-  bool moved_beyond_skin() const;
+  bool moved_beyond_skin() const; ///< some particle did, at the last integrate()
+  bool moved_beyond_skin(std::uint32_t i) const;
   void compute_contact_forces();
   void integrate();
   /// Recomputes dt_ from the smallest free mass if particles were added or removed since.
@@ -185,6 +186,8 @@ private:
   std::vector<double> verlet_angle_;
   double skin_ = 0.0; ///< m
   bool pairs_stale_ = true;
+  /// Per part of the last integrate(): a particle of it moved beyond half the skin.
+  std::vector<unsigned char> part_moved_;
 
   // Boundary. Rubber ring: the boundary particles (on_ring_) are those with a vertex on the
   // convex envelope; their velocity follows the velocity gradient. Walls: four fixed
@@ -241,18 +244,29 @@ private:
   /// cross-core latency dominates: docs/studies/scaling/README.md).
   struct alignas(64) ThreadScratch
   {
-    std::vector<Contact> contacts;
+    std::vector<Contact> contacts; ///< of its range of pairs_, this step
+    /// Of the same range, the step before: where the thread finds its contacts' tangential
+    /// springs while the ranges stay (between pair rebuilds). Reason: the joined list of the
+    /// step before was written by the main thread, and on a machine whose cores are far
+    /// apart (a 400 ns round trip) the other thread's reading it cost more than its share
+    /// of the contacts saved.
+    std::vector<Contact> previous;
     Overlap overlap;
   };
   std::vector<ThreadScratch> scratch_;
-  /// Calls range(first, last) for contiguous, ordered parts of the slots [0, alive_.size()),
-  /// one per thread (a single part without a pool or for few particles).
+  /// The threads' `contacts` are the last step's, for the current ranges: false after a pair
+  /// rebuild, a change of threads, or a step on one thread.
+  bool scratch_current_ = false;
+  /// Calls range(first, last, part) for contiguous, ordered parts of the slots [0, alive_.size()),
+  /// one per thread, part = 0, 1, ... (a single part 0 without a pool or for few particles).
   template <class Range>
   void for_each_part(Range& range);
   /// The contact of pairs_[k] for k in [begin, end), appended to `out` (no force summation).
   /// Updates pair_edge_ of those pairs (threads work on disjoint ranges).
+  /// `previous`: contacts of the step before, sorted by key, holding at least those of the
+  /// range (for the tangential springs).
   void contacts_of_range(std::size_t begin, std::size_t end, std::vector<Contact>& out,
-                         Overlap& overlap);
+                         Overlap& overlap, const std::vector<Contact>& previous);
 };
 
 } // namespace rubble::dem
