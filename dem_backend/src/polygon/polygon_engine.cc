@@ -541,13 +541,6 @@ bool PolygonEngine::moved_beyond_skin() const
   return std::any_of(part_moved_.begin(), part_moved_.end(), [](unsigned char m) { return m; });
 }
 
-bool PolygonEngine::moved_beyond_skin(std::uint32_t i) const
-{
-  const double d = (position_[i] - verlet_position_[i]).norm() +
-                   std::abs(angle_[i] - verlet_angle_[i]) * radius_[i];
-  return d * d > 0.25 * skin_ * skin_;
-}
-
 void PolygonEngine::find_candidate_pairs()
 {
   old_pairs_.swap(pairs_);
@@ -848,6 +841,7 @@ void PolygonEngine::integrate()
   // Whether a particle moved beyond half the skin since the pair list was made, per part,
   // for the next step (with a stale list the next step rebuilds it anyway).
   const bool watch = !pairs_stale_ && verlet_position_.size() == alive_.size();
+  const double limit2 = 0.25 * skin_ * skin_;
   if (part_moved_.size() != static_cast<std::size_t>(threads_))
     part_moved_.assign(static_cast<std::size_t>(threads_), 0);
   auto range = [&](std::uint32_t first, std::uint32_t last, int part)
@@ -901,8 +895,12 @@ void PolygonEngine::integrate()
       }
       position_[i] += velocity_[i] * dt;
       angle_[i] += angular_velocity_[i] * dt;
-      if (watch && !moved && moved_beyond_skin(i))
-        moved = 1;
+      if (watch && !moved)
+      {
+        const double d = (position_[i] - verlet_position_[i]).norm() +
+                         std::abs(angle_[i] - verlet_angle_[i]) * radius_[i];
+        moved = d * d > limit2 ? 1 : 0;
+      }
     }
     part_moved_[static_cast<std::size_t>(part)] = moved;
   };

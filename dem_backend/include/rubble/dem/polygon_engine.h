@@ -126,7 +126,6 @@ private:
   void update_world_geometry();
   void find_candidate_pairs();
   bool moved_beyond_skin() const; ///< some particle did, at the last integrate()
-  bool moved_beyond_skin(std::uint32_t i) const;
   void compute_contact_forces();
   void integrate();
   /// Recomputes dt_ from the smallest free mass if particles were added or removed since.
