@@ -1,9 +1,30 @@
 #include "rubble/dem_engine.h"
 
+#include "rubble/error.h"
 #include "rubble/geometry/convex_polygon.h"
+
+#include <string>
 
 namespace rubble
 {
+
+namespace
+{
+Error no_checkpoint(const DemEngine& e)
+{
+  return Error("the DEM engine '" + std::string(e.name()) + "' cannot write or read a checkpoint",
+               "use dem.engine = \"polygon\" for a run with checkpoints", "checkpoint");
+}
+} // namespace
+
+void DemEngine::save_state(StateWriter&) const
+{
+  throw no_checkpoint(*this);
+}
+void DemEngine::restore_state(StateReader&)
+{
+  throw no_checkpoint(*this);
+}
 
 void BoundaryState::measure_polygon()
 {

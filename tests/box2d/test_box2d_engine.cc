@@ -8,6 +8,7 @@
 #include "rubble/error.h"
 #include "rubble/geometry/particle_generator.h"
 #include "rubble/pile_measures.h"
+#include "rubble/state_io.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -71,6 +72,26 @@ TEST(Box2dEngine, HonoursTheDemEngineContract)
   // Reason: Box2D stores velocities in float; O(1) m/s velocities carry 1e-7 rounding.
   constexpr double kFloatVelocity = 1e-6;
   rubble::testing::check_dem_engine_contract(engine, kFloatVelocity);
+}
+
+TEST(Box2dEngine, RefusesACheckpointWithAnErrorThatNamesTheEngineToUse)
+{
+  // Box2D's contact manifolds and warm-starting impulses are not ours to write: a checkpoint
+  // is refused with rubble::Error, never written incomplete.
+  Box2dEngine e(plain());
+  StateWriter w;
+  try
+  {
+    e.save_state(w);
+    ADD_FAILURE() << "save_state did not throw";
+  }
+  catch (const Error& err)
+  {
+    EXPECT_NE(std::string(err.what()).find("dem.engine = \"polygon\""), std::string::npos)
+        << err.what();
+  }
+  StateReader r(w.bytes());
+  EXPECT_THROW(e.restore_state(r), Error);
 }
 
 TEST(Box2dEngine, ScalingRoundTripGivesBackWhatWasPutIn)

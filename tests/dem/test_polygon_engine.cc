@@ -7,6 +7,7 @@
 #include "rubble/geometry/overlap.h"
 #include "rubble/geometry/particle_generator.h"
 #include "rubble/geometry/split.h"
+#include "rubble/state_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -451,13 +452,18 @@ namespace
 {
 /// 500 grains of the paper's grading thrown together in a box under gravity, with friction
 /// and local damping: after a few hundred steps most of them are in contact.
-std::unique_ptr<PolygonEngine> falling_pile(int threads)
+PolygonEngineDef pile_def()
 {
   PolygonEngineDef def = plain();
   def.effects.gravity = GravityDef{};
   def.effects.friction = FrictionDef{0.5};
   def.effects.local_damping = LocalDampingDef{0.7};
-  auto engine = std::make_unique<PolygonEngine>(def);
+  return def;
+}
+
+std::unique_ptr<PolygonEngine> falling_pile(int threads)
+{
+  auto engine = std::make_unique<PolygonEngine>(pile_def());
   engine->set_threads(threads);
   Random random(2026);
   const auto types = make_shape_types(ShapeDef{}, random);
@@ -546,6 +552,106 @@ TEST(PolygonEngine, SetThreadsKeepsTheStateAndCanGoBackToOne)
     ASSERT_EQ(sa[k].position.y(), sb[k].position.y()) << "particle " << k;
     ASSERT_EQ(sa[k].angle, sb[k].angle) << "particle " << k;
   }
+}
+
+namespace
+{
+/// Expects the two engines' particles, contacts and stresses to be equal to the bit.
+void expect_same_state(const PolygonEngine& a, const PolygonEngine& b)
+{
+  std::vector<ParticleState> sa, sb;
+  a.particle_states(sa);
+  b.particle_states(sb);
+  ASSERT_EQ(sa.size(), sb.size());
+  for (std::size_t k = 0; k < sa.size(); ++k)
+  {
+    ASSERT_EQ(sa[k].id.index, sb[k].id.index);
+    ASSERT_EQ(sa[k].id.generation, sb[k].id.generation);
+    ASSERT_EQ(sa[k].position.x(), sb[k].position.x()) << "particle " << k;
+    ASSERT_EQ(sa[k].position.y(), sb[k].position.y()) << "particle " << k;
+    ASSERT_EQ(sa[k].angle, sb[k].angle) << "particle " << k;
+    ASSERT_EQ(sa[k].velocity.x(), sb[k].velocity.x()) << "particle " << k;
+    ASSERT_EQ(sa[k].angular_velocity, sb[k].angular_velocity) << "particle " << k;
+    ASSERT_EQ(sa[k].on_boundary, sb[k].on_boundary) << "particle " << k;
+  }
+  std::vector<ContactLoad> la, lb;
+  a.contact_loads(la);
+  b.contact_loads(lb);
+  ASSERT_EQ(la.size(), lb.size());
+  for (std::size_t k = 0; k < la.size(); ++k)
+  {
+    ASSERT_EQ(la[k].force.x(), lb[k].force.x()) << "contact load " << k;
+    ASSERT_EQ(la[k].force.y(), lb[k].force.y()) << "contact load " << k;
+  }
+  EXPECT_EQ(a.diagnostics().cycles, b.diagnostics().cycles);
+  EXPECT_EQ(a.boundary_state().area, b.boundary_state().area);
+  EXPECT_EQ(a.assembly_stress().tensor, b.assembly_stress().tensor);
+}
+} // namespace
+
+TEST(PolygonEngine, ARestoredCheckpointContinuesBitForBit)
+{
+  // A pile in contact with friction springs carried across steps, then held by the rubber
+  // ring under a compressive boundary field: its state saved, and the run continued twice,
+  // by the engine itself on two threads and by a new engine restored from the state on one.
+  for (const bool ring : {false, true})
+  {
+    SCOPED_TRACE(ring ? "rubber ring" : "pile in a box");
+    auto a = falling_pile(2);
+    // To the collision of the thrown grains, when most of them touch (more than one contact
+    // per two grains): the springs and contacts are then in the state.
+    while (a->diagnostics().n_contacts <= 250u && a->diagnostics().cycles < 3000)
+      a->step(25);
+    if (ring)
+    {
+      a->set_boundary(BoundaryType::rubber_ring);
+      a->set_boundary_velocity_gradient(-0.5 * Mat2::Identity());
+      a->step(60); // the ring refreshes every 25 steps: the checkpoint falls between two
+    }
+    ASSERT_GT(a->diagnostics().n_contacts, 100u);
+    StateWriter w;
+    a->save_state(w);
+    PolygonEngine b(pile_def());
+    StateReader r(w.bytes());
+    b.restore_state(r);
+    EXPECT_TRUE(r.done());
+    a->step(300);
+    b.step(300);
+    expect_same_state(*a, b);
+  }
+}
+
+TEST(PolygonEngine, ACheckpointIsRefusedTruncatedOrIntoAnEngineInUse)
+{
+  auto error_message = [](auto&& f)
+  {
+    try
+    {
+      f();
+    }
+    catch (const Error& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("(no rubble::Error)");
+  };
+  auto a = falling_pile(1);
+  a->step(50);
+  StateWriter w;
+  a->save_state(w);
+  std::vector<unsigned char> half(
+      w.bytes().begin(), w.bytes().begin() + static_cast<std::ptrdiff_t>(w.bytes().size() / 2));
+  PolygonEngine b(pile_def());
+  StateReader r(half);
+  EXPECT_NE(error_message([&] { b.restore_state(r); }).find("ends before"), std::string::npos);
+  StateReader again(w.bytes());
+  EXPECT_NE(error_message([&] { a->restore_state(again); }).find("already has particles"),
+            std::string::npos);
+  std::vector<unsigned char> other = w.bytes();
+  other[8] ^= 1; // the tag's first character
+  StateReader wrong(other);
+  PolygonEngine c(pile_def());
+  EXPECT_NE(error_message([&] { c.restore_state(wrong); }).find("was expected"), std::string::npos);
 }
 
 TEST(PolygonEngine, FieldFrameDampingLeavesTheBoundarysFieldUndamped)

@@ -27,6 +27,9 @@
 namespace rubble
 {
 
+class StateWriter;
+class StateReader;
+
 /// What is needed to add one particle.
 struct ParticleDef
 {
@@ -182,6 +185,16 @@ public:
   /// Worker threads for stepping (<= 0: every core). Results must not depend on it.
   /// Default: the engine steps on one thread.
   virtual void set_threads(int /*n*/) {}
+
+  /// @name Checkpoints (state_io.h)
+  /// Writes what the engine needs to continue bit for bit from here, and reads it back into
+  /// an engine made from the same definition (and nothing added to it yet): stepping the
+  /// restored engine gives the same states, contacts and stresses as stepping this one.
+  /// Between steps only. Default: the engine cannot be checkpointed (rubble::Error).
+  /// @{
+  virtual void save_state(StateWriter& out) const;
+  virtual void restore_state(StateReader& in);
+  /// @}
 };
 
 } // namespace rubble

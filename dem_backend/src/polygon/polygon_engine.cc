@@ -3,6 +3,7 @@
 #include "rubble/error.h"
 #include "rubble/geometry/convex_hull.h"
 #include "rubble/geometry/tolerances.h"
+#include "rubble/state_io.h"
 
 #include <algorithm>
 #include <atomic>
@@ -906,6 +907,116 @@ void PolygonEngine::integrate()
   };
   std::fill(part_moved_.begin(), part_moved_.end(), 0);
   for_each_part(range);
+}
+
+// ---------------------------------------------------------------------------------------
+// Checkpoints
+
+namespace
+{
+/// The layout of PolygonEngine's state; a change of what save_state() writes changes it.
+constexpr std::string_view kStateTag = "polygon engine state 1";
+} // namespace
+
+/// The fields in one order for both directions: io(x) writes or reads x.
+template <class Io, class Self>
+void PolygonEngine::state_fields(Io&& io, Self& e)
+{
+  io(e.friction_);
+  io(e.generation_);
+  io(e.alive_);
+  io(e.fixed_);
+  io(e.smooth_);
+  io(e.material_);
+  io(e.position_);
+  io(e.velocity_);
+  io(e.force_);
+  io(e.angle_);
+  io(e.angular_velocity_);
+  io(e.torque_);
+  io(e.mass_);
+  io(e.inv_mass_);
+  io(e.inertia_);
+  io(e.inv_inertia_);
+  io(e.intact_min_mass_);
+  io(e.area_);
+  io(e.polar_);
+  io(e.radius_);
+  io(e.vertex_begin_);
+  io(e.vertex_count_);
+  io(e.local_vertices_);
+  io(e.world_vertices_);
+  io(e.box_);
+  io(e.free_slots_);
+  io(e.n_alive_);
+  io(e.cycles_);
+  io(e.pairs_);
+  io(e.pair_edge_);
+  io(e.verlet_position_);
+  io(e.verlet_angle_);
+  io(e.skin_);
+  io(e.pairs_stale_);
+  io(e.part_moved_);
+  io(e.boundary_);
+  io(e.gradient_);
+  io(e.on_ring_);
+  io(e.ring_anchor_);
+  io(e.ring_members_);
+  io(e.ring_polygon_);
+  io(e.ring_owner_);
+  io(e.ring_centre_);
+  io(e.field_centre_);
+  io(e.steps_since_ring_);
+  for (auto& w : e.walls_)
+    io(w);
+  io(e.stress_accumulator_);
+  io(e.stress_steps_);
+}
+
+void PolygonEngine::save_state(StateWriter& out) const
+{
+  out.tag(kStateTag);
+  state_fields([&](const auto& x) { out.put(x); }, *this);
+  out.put(static_cast<std::uint64_t>(contacts_.size()));
+  for (const Contact& c : contacts_)
+  {
+    out.put(c.key);
+    out.put(c.tangential_force);
+    out.put(c.normal);
+    out.put(c.point);
+    out.put(c.normal_force);
+    out.put(c.area);
+    out.put(c.length);
+    out.put(c.touching);
+  }
+}
+
+void PolygonEngine::restore_state(StateReader& in)
+{
+  require(n_alive_ == 0 && alive_.empty(),
+          "a checkpoint is restored into an engine that already has particles",
+          "restore into an engine made from the scene, before adding particles", kWhere);
+  in.expect(kStateTag);
+  state_fields([&](auto& x) { in.get(x); }, *this);
+  std::uint64_t n = 0;
+  in.get(n);
+  contacts_.assign(static_cast<std::size_t>(n), Contact{});
+  for (Contact& c : contacts_)
+  {
+    in.get(c.key);
+    in.get(c.tangential_force);
+    in.get(c.normal);
+    in.get(c.point);
+    in.get(c.normal_force);
+    in.get(c.area);
+    in.get(c.length);
+    in.get(c.touching);
+  }
+  previous_.clear();
+  // The per-slot scratch that update_ring() and stress_sum() index.
+  was_on_ring_.assign(alive_.size(), 0);
+  scratch_current_ = false; // the threads start from the joined contacts
+  dt_stale_ = true;         // recomputed from the masses, as it was
 }
 
 // ---------------------------------------------------------------------------------------

@@ -101,6 +101,11 @@ public:
   /// particles and the forces are summed per particle in the order of the sorted pairs.
   void set_threads(int n) override;
   int threads() const { return threads_; }
+  /// Everything a step reads that an earlier step wrote: the particles, the pair list with
+  /// its separating edges and Verlet positions, the contacts with their tangential springs,
+  /// the boundary. Not the threads (the results do not depend on them).
+  void save_state(StateWriter& out) const override;
+  void restore_state(StateReader& in) override;
 
   /// Mass (kg) and moment of inertia about the centroid (kg m^2) of a free particle; for a
   /// fragment scaled up by dem.fragment_mass_floor, the scaled values it moves with.
@@ -144,6 +149,9 @@ private:
   /// The boundary polygon through the ring grains' current centres, counter-clockwise.
   void ring_polygon_now(std::vector<Vec2>& polygon) const;
   Mat2 stress_sum() const;
+  /// Calls io(field) for every field of the state, in one order (save_state, restore_state).
+  template <class Io, class Self>
+  static void state_fields(Io&& io, Self& engine);
 
   PolygonEngineDef def_;
   double friction_ = 0.0; ///< mu, 0 without [effects.friction]
