@@ -973,22 +973,26 @@ void PolygonEngine::state_fields(Io&& io, Self& e)
   io(e.stress_steps_);
 }
 
+template <class Io, class C>
+void PolygonEngine::contact_fields(Io&& io, C& c)
+{
+  io(c.key);
+  io(c.tangential_force);
+  io(c.normal);
+  io(c.point);
+  io(c.normal_force);
+  io(c.area);
+  io(c.length);
+  io(c.touching);
+}
+
 void PolygonEngine::save_state(StateWriter& out) const
 {
   out.tag(kStateTag);
   state_fields([&](const auto& x) { out.put(x); }, *this);
   out.put(static_cast<std::uint64_t>(contacts_.size()));
   for (const Contact& c : contacts_)
-  {
-    out.put(c.key);
-    out.put(c.tangential_force);
-    out.put(c.normal);
-    out.put(c.point);
-    out.put(c.normal_force);
-    out.put(c.area);
-    out.put(c.length);
-    out.put(c.touching);
-  }
+    contact_fields([&](const auto& x) { out.put(x); }, c);
 }
 
 void PolygonEngine::restore_state(StateReader& in)
@@ -1002,16 +1006,7 @@ void PolygonEngine::restore_state(StateReader& in)
   in.get(n);
   contacts_.assign(static_cast<std::size_t>(n), Contact{});
   for (Contact& c : contacts_)
-  {
-    in.get(c.key);
-    in.get(c.tangential_force);
-    in.get(c.normal);
-    in.get(c.point);
-    in.get(c.normal_force);
-    in.get(c.area);
-    in.get(c.length);
-    in.get(c.touching);
-  }
+    contact_fields([&](auto& x) { in.get(x); }, c);
   previous_.clear();
   // The per-slot scratch that update_ring() and stress_sum() index.
   was_on_ring_.assign(alive_.size(), 0);

@@ -152,6 +152,8 @@ private:
   /// Calls io(field) for every field of the state, in one order (save_state, restore_state).
   template <class Io, class Self>
   static void state_fields(Io&& io, Self& engine);
+  template <class Io, class C>
+  static void contact_fields(Io&& io, C& contact); ///< the same for one contact
 
   PolygonEngineDef def_;
   double friction_ = 0.0; ///< mu, 0 without [effects.friction]
