@@ -1,6 +1,7 @@
 #include "rubble/coupler.h"
 
 #include "rubble/error.h"
+#include "rubble/state_io.h"
 
 #include <algorithm>
 #include <atomic>
@@ -264,6 +265,84 @@ BreakageRound Coupler::round()
   totals_.wall_seconds += r.wall_seconds;
   totals_.cache = solver_.cache_use();
   return r;
+}
+
+namespace
+{
+/// The layout of Coupler's state; a change of what save_state() writes changes it.
+constexpr std::string_view kCouplerStateTag = "coupler state 1";
+
+template <class Io, class Totals>
+void totals_fields(Io&& io, Totals& t)
+{
+  io(t.rounds);
+  io(t.broken);
+  io(t.rejected_slivers);
+  io(t.started_tensile);
+  io(t.started_shear);
+  io(t.growth_steps);
+  io(t.arrest_steps);
+  io(t.failing_elsewhere);
+  io(t.second_failure_splits);
+  io(t.chips_dropped);
+  io(t.failed_analyses);
+  io(t.first_failure);
+  io(t.wall_seconds);
+  io(t.cache.budget_bytes);
+  io(t.cache.builds);
+  io(t.cache.evictions);
+}
+} // namespace
+
+void Coupler::save_state(StateWriter& out) const
+{
+  out.tag(kCouplerStateTag);
+  out.put(static_cast<std::uint64_t>(histories_.size()));
+  for (const auto& [id, h] : histories_)
+  {
+    out.put(id.index);
+    out.put(id.generation);
+    out.put(h.path);
+  }
+  out.put(static_cast<std::uint64_t>(body_shapes_.size()));
+  for (const auto& [id, shape] : body_shapes_)
+  {
+    out.put(id.index);
+    out.put(id.generation);
+    out.put(shape.vertices());
+  }
+  totals_fields([&](const auto& x) { out.put(x); }, totals_);
+}
+
+void Coupler::restore_state(StateReader& in)
+{
+  require(totals_.rounds == 0 && histories_.empty(),
+          "a checkpoint is restored into a coupler that has run", "restore into a new coupler",
+          "Coupler");
+  in.expect(kCouplerStateTag);
+  auto read_id = [&]
+  {
+    ParticleId id;
+    in.get(id.index);
+    in.get(id.generation);
+    return id;
+  };
+  std::uint64_t n = 0;
+  in.get(n);
+  for (std::uint64_t k = 0; k < n; ++k)
+  {
+    const ParticleId id = read_id();
+    in.get(histories_[id].path);
+  }
+  in.get(n);
+  std::vector<Vec2> vertices;
+  for (std::uint64_t k = 0; k < n; ++k)
+  {
+    const ParticleId id = read_id();
+    in.get(vertices);
+    body_shapes_.insert_or_assign(id, ConvexPolygon(vertices));
+  }
+  totals_fields([&](auto& x) { in.get(x); }, totals_);
 }
 
 } // namespace rubble

@@ -6,6 +6,7 @@
 #include "interfaces/dem_engine_contract.h"
 #include "rubble/coupler.h"
 #include "rubble/error.h"
+#include "rubble/state_io.h"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -253,6 +254,42 @@ TEST(Coupler, TheThreadCountDoesNotChangeTheResult)
   EXPECT_GT(one.second.size(), 40u);
   EXPECT_EQ(one, two);
   EXPECT_EQ(one, four);
+}
+
+TEST(Coupler, ACheckpointCarriesTheCracksAndTotals)
+{
+  // Stopped cracks (histories), broken grains (body shapes of the pieces) and the totals:
+  // a new coupler restored from the state holds the same, and refuses a second restore.
+  FakeDemEngine dem;
+  const std::vector<ParticleId> ids = row(dem, 12);
+  ScriptedCrackSolver solver;
+  for (std::size_t i = 1; i + 1 < ids.size(); i += 3)
+    solver.break_along(ids[i], {0.01, -1.0}, {0.0, 1.0});
+  for (std::size_t i = 2; i + 1 < ids.size(); i += 3)
+    solver.crack_to(ids[i], {-0.05, 0.0}, {0.0, 0.01});
+  const SceneDef scene = breakage_scene();
+  Coupler a(dem, solver, scene, 1);
+  a.round();
+  ASSERT_GT(a.n_cracked(), 0);
+  ASSERT_GT(a.totals().broken, 0);
+  StateWriter w;
+  a.save_state(w);
+
+  Coupler b(dem, solver, scene, 1);
+  StateReader r(w.bytes());
+  b.restore_state(r);
+  EXPECT_TRUE(r.done());
+  EXPECT_EQ(b.n_cracked(), a.n_cracked());
+  EXPECT_EQ(b.totals().rounds, a.totals().rounds);
+  EXPECT_EQ(b.totals().broken, a.totals().broken);
+  EXPECT_EQ(b.totals().growth_steps, a.totals().growth_steps);
+  std::vector<ParticleState> states;
+  dem.particle_states(states);
+  for (const ParticleState& s : states)
+    EXPECT_EQ(b.history(s.id).path, a.history(s.id).path) << "particle " << s.id.index;
+
+  StateReader again(w.bytes());
+  EXPECT_THROW(b.restore_state(again), Error);
 }
 
 TEST(Coupler, TheIntervalIsAPercentageOfTheStageCycles)

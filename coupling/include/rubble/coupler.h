@@ -36,6 +36,9 @@
 namespace rubble
 {
 
+class StateWriter;
+class StateReader;
+
 /// What one breakage round did.
 struct BreakageRound
 {
@@ -99,6 +102,16 @@ public:
   /// Cycles between two rounds for a stage of `stage_cycles` DEM cycles:
   /// interval_percent of them, at least one.
   static std::int64_t interval_cycles(double interval_percent, std::int64_t stage_cycles);
+
+  /// @name Checkpoints (state_io.h)
+  /// The crack histories, the body-frame shapes and the totals: what the next rounds read.
+  /// Not the crack solver's cached models (a model is a function of the particle and its
+  /// crack: a restored run rebuilds them, and only its `totals().cache` counts differ).
+  /// restore_state() is for a coupler that has run no round, on the restored engine.
+  /// @{
+  void save_state(StateWriter& out) const;
+  void restore_state(StateReader& in);
+  /// @}
 
 private:
   /// m: the boundary length the crack solver spreads `load` over (BreakageDef::contact_width).
