@@ -1,6 +1,7 @@
 #include "rubble/stage_runner.h"
 
 #include "rubble/error.h"
+#include "rubble/state_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,31 +10,6 @@ namespace rubble
 {
 namespace
 {
-/// A proportional-integral servo that drives a stress to its target by the boundary's strain
-/// rate (extension positive). The stress error is turned into a strain error by the
-/// assembly's stiffness, and the proportional term corrects it over the response time; the
-/// integral term supplies the steady rate a dilating sample needs, without a standing error.
-class Servo
-{
-public:
-  Servo(double target, double max_rate) : target_(target), max_rate_(max_rate) {}
-
-  /// @param stiffness Pa, the assembly's stiffness against this strain
-  /// @param response s, the servo's response time; @param dt s, the time since the last call
-  double rate(double sigma, double stiffness, double response, double dt)
-  {
-    const double strain_error = (target_ - sigma) / stiffness; // > 0: compress
-    integral_ =
-        std::clamp(integral_ + strain_error * dt / (response * kServoIntegralResponses * response),
-                   -max_rate_, max_rate_);
-    return -std::clamp(strain_error / response + integral_, -max_rate_, max_rate_);
-  }
-
-private:
-  double target_, max_rate_;
-  double integral_ = 0.0; ///< 1/s
-};
-
 /// The assembly's affine (Voigt) stiffness against a uniaxial strain, Pa: for contacts of
 /// stiffness k_n with branch vectors along their normals and an isotropic fabric,
 /// C_xxxx = k_n Z <n_x^4> d^2 N / (2 A t) = 3 Z k_n / (4 pi (1 + e) t). It overestimates the
@@ -46,6 +22,21 @@ double affine_stiffness(double normal_stiffness, double thickness, double coordi
 }
 
 } // namespace
+
+/// A proportional-integral servo that drives a stress to its target by the boundary's strain
+/// rate (extension positive). The stress error is turned into a strain error by the
+/// assembly's stiffness, and the proportional term corrects it over the response time; the
+/// integral term supplies the steady rate a dilating sample needs, without a standing error.
+/// @param stiffness Pa, the assembly's stiffness against this strain
+/// @param response s, the servo's response time; @param dt s, the time since the last call
+double StageRunner::Servo::rate(double sigma, double stiffness, double response, double dt)
+{
+  const double strain_error = (target - sigma) / stiffness; // > 0: compress
+  integral =
+      std::clamp(integral + strain_error * dt / (response * kServoIntegralResponses * response),
+                 -max_rate, max_rate);
+  return -std::clamp(strain_error / response + integral, -max_rate, max_rate);
+}
 
 StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(engine), scene_(scene)
 {
@@ -101,20 +92,23 @@ StageSample StageRunner::measure(int stage, const Vec2& log_stretch, BoundarySta
 }
 
 StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const Progress& progress,
-                             const std::function<void(const StageSample&)>& on_sample)
+                             const std::function<void(const StageSample&)>& on_sample,
+                             const std::function<void()>& at_check)
 {
   const StageDef& st = scene_.stages[static_cast<std::size_t>(index)];
-  StageReport r;
+  Loop l;
+  l.index = index;
+  StageReport& r = l.report;
   r.name = st.name;
   r.type = st.type;
   const BoundaryState start = engine_.boundary_state();
-  const std::int64_t first = engine_.diagnostics().cycles;
-  const double e0 = start.void_ratio();
+  l.first = engine_.diagnostics().cycles;
+  l.e0 = start.void_ratio();
 
   // A stage may change the friction (lowered to compact densely, raised to keep a sample
   // loose: the standard ways to prepare a void ratio); it is restored after the stage.
-  const bool own_friction = st.friction >= 0.0 && scene_.effects.friction;
-  if (own_friction)
+  l.own_friction = st.friction >= 0.0 && scene_.effects.friction;
+  if (l.own_friction)
     engine_.set_friction_coefficient(st.friction);
 
   const double density = scene_.materials.front().density;
@@ -124,27 +118,26 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
         st.axial_strain_rate * mean_diameter_ * std::sqrt(density / st.confining_pressure);
   }
 
-  Vec2 log_stretch = Vec2::Zero(); // integral of (L_xx, L_yy) dt over the stage
-  BoundaryState boundary;          // as measured with the last sample
-  StageSample x = measure(index, log_stretch, boundary);
-  samples.push_back(x);
+  // log_stretch: the integral of (L_xx, L_yy) dt over the stage; boundary: as measured with
+  // the last sample.
+  l.x = measure(index, l.log_stretch, l.boundary);
+  samples.push_back(l.x);
   if (on_sample)
-    on_sample(x);
+    on_sample(l.x);
   const double confining = st.type == StageType::hydrostatic ? st.pressure : st.confining_pressure;
   const double lateral_max = st.type == StageType::hydrostatic
                                  ? kHydrostaticMaxRate
                                  : kLateralRateFactor * st.axial_strain_rate;
-  Servo servo_x(confining, lateral_max), servo_y(confining, kHydrostaticMaxRate);
-  const double dt_check = kCheckInterval * engine_.time_step();
+  l.servo_x = Servo{confining, lateral_max};
+  l.servo_y = Servo{confining, kHydrostaticMaxRate};
+  l.dt_check = kCheckInterval * engine_.time_step();
   // Breakage rounds (biaxial shear with a coupler).
-  const bool breakage = coupler_ && st.type == StageType::biaxial_shear;
+  l.breakage = coupler_ && st.type == StageType::biaxial_shear;
   // The interval is the paper's percentage of the shear's DEM cycles, held as simulated
   // time: the time step shrinks as fragments appear (dt ~ sqrt(m_min)), and a fixed number
   // of cycles would then mean rounds ever closer in strain. At a constant time step the
   // two are the same.
-  double since_round = 0.0; // s
-  int watch = 0;            // samples left to watch the last round's kinetic energy
-  if (breakage)
+  if (l.breakage)
   {
     const double shear_time = -std::log1p(-st.max_axial_strain) / st.axial_strain_rate;
     r.breakage_interval_seconds = scene_.effects.breakage->interval_percent / 100.0 * shear_time;
@@ -152,43 +145,74 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
         Coupler::interval_cycles(scene_.effects.breakage->interval_percent,
                                  static_cast<std::int64_t>(shear_time / engine_.time_step()));
   }
-  while (engine_.diagnostics().cycles - first < st.max_cycles)
+  return loop(l, samples, progress, on_sample, at_check);
+}
+
+StageReport StageRunner::resume(std::vector<StageSample>& samples, const Progress& progress,
+                                const std::function<void(const StageSample&)>& on_sample,
+                                const std::function<void()>& at_check)
+{
+  require(restored_.has_value(), "no stage in progress to resume",
+          "resume from a checkpoint written during a stage", "stage");
+  Loop l = std::move(*restored_);
+  restored_.reset();
+  if (l.own_friction) // the engine's state holds the stage's friction already; set it again
+    engine_.set_friction_coefficient(scene_.stages[static_cast<std::size_t>(l.index)].friction);
+  return loop(l, samples, progress, on_sample, at_check);
+}
+
+StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const Progress& progress,
+                              const std::function<void(const StageSample&)>& on_sample,
+                              const std::function<void()>& at_check)
+{
+  const StageDef& st = scene_.stages[static_cast<std::size_t>(l.index)];
+  StageReport& r = l.report;
+  StageSample& x = l.x;
+  const double density = scene_.materials.front().density;
+  current_ = &l;
+  struct Clear // current_ is only valid while the loop runs, also when it throws
+  {
+    const Loop*& p;
+    ~Clear() { p = nullptr; }
+  } clear{current_};
+  while (engine_.diagnostics().cycles - l.first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
-    Mat2 l = Mat2::Zero();
+    Mat2 g = Mat2::Zero();
     // The servo's response time: kServoResponseTransits times the time a compression wave
     // needs to cross the sample, so that the interior follows what the boundary does.
     const double stiffness = affine_stiffness(scene_.dem.normal_stiffness, scene_.dem.thickness,
                                               x.coordination, x.void_ratio);
     const double wave_speed = std::sqrt(stiffness * (1.0 + std::max(x.void_ratio, 0.0)) / density);
-    const double response = std::max(
-        kServoResponseTransits * std::max(boundary.width, boundary.height) / wave_speed, dt_check);
+    const double response = std::max(kServoResponseTransits *
+                                         std::max(l.boundary.width, l.boundary.height) / wave_speed,
+                                     l.dt_check);
     switch (st.type)
     {
     case StageType::isotropic_compaction:
-      l = -st.strain_rate * Mat2::Identity();
+      g = -st.strain_rate * Mat2::Identity();
       break;
     case StageType::relax:
       break;
     case StageType::hydrostatic:
-      l(0, 0) = servo_x.rate(x.sigma_2, stiffness, response, dt_check);
-      l(1, 1) = servo_y.rate(x.sigma_1, stiffness, response, dt_check);
+      g(0, 0) = l.servo_x.rate(x.sigma_2, stiffness, response, l.dt_check);
+      g(1, 1) = l.servo_y.rate(x.sigma_1, stiffness, response, l.dt_check);
       break;
     case StageType::biaxial_shear:
-      l(0, 0) = servo_x.rate(x.sigma_2, stiffness, response, dt_check);
-      l(1, 1) = -st.axial_strain_rate;
+      g(0, 0) = l.servo_x.rate(x.sigma_2, stiffness, response, l.dt_check);
+      g(1, 1) = -st.axial_strain_rate;
       break;
     }
-    engine_.set_boundary_velocity_gradient(l);
-    const std::int64_t left = st.max_cycles - (engine_.diagnostics().cycles - first);
+    engine_.set_boundary_velocity_gradient(g);
+    const std::int64_t left = st.max_cycles - (engine_.diagnostics().cycles - l.first);
     const int n = static_cast<int>(std::min<std::int64_t>(kCheckInterval, left));
     engine_.step(n);
     time_ += n * engine_.time_step();
-    log_stretch += Vec2(l(0, 0), l(1, 1)) * (n * engine_.time_step());
-    since_round += n * engine_.time_step();
-    if (breakage && since_round >= r.breakage_interval_seconds * (1.0 - kRoundTimeSlack))
+    l.log_stretch += Vec2(g(0, 0), g(1, 1)) * (n * engine_.time_step());
+    l.since_round += n * engine_.time_step();
+    if (l.breakage && l.since_round >= r.breakage_interval_seconds * (1.0 - kRoundTimeSlack))
     {
-      since_round = 0.0;
+      l.since_round = 0.0;
       RoundLog log;
       log.axial_strain = x.axial_strain;
       log.kinetic_energy_before = x.kinetic_energy;
@@ -196,12 +220,12 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
       ++r.breakage_rounds;
       r.breakage_seconds += log.round.wall_seconds;
       r.rounds.push_back(log);
-      watch = kKineticWatchChecks;
+      l.watch = kKineticWatchChecks;
     }
-    x = measure(index, log_stretch, boundary);
-    if (watch > 0)
+    x = measure(l.index, l.log_stretch, l.boundary);
+    if (l.watch > 0)
     {
-      --watch;
+      --l.watch;
       RoundLog& last = r.rounds.back();
       last.kinetic_energy_after_max = std::max(last.kinetic_energy_after_max, x.kinetic_energy);
     }
@@ -215,7 +239,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     {
     case StageType::isotropic_compaction:
       done = x.void_ratio <= st.target_void_ratio;
-      fraction = e0 > st.target_void_ratio ? (e0 - x.void_ratio) / (e0 - st.target_void_ratio) : 1;
+      fraction =
+          l.e0 > st.target_void_ratio ? (l.e0 - x.void_ratio) / (l.e0 - st.target_void_ratio) : 1;
       break;
     case StageType::relax:
       done = x.unbalanced < st.unbalanced_force_ratio;
@@ -246,15 +271,189 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
       r.reached = true;
       break;
     }
+    if (at_check)
+      at_check();
   }
   engine_.set_boundary_velocity_gradient(Mat2::Zero());
-  if (own_friction)
+  if (l.own_friction)
     engine_.set_friction_coefficient(scene_.effects.friction->coefficient);
-  r.cycles = engine_.diagnostics().cycles - first;
+  r.cycles = engine_.diagnostics().cycles - l.first;
   r.void_ratio_end = x.void_ratio;
   r.sigma_1_end = x.sigma_1;
   r.sigma_2_end = x.sigma_2;
   return r;
+}
+
+// ---------------------------------------------------------------------------------------
+// Checkpoints
+
+namespace
+{
+/// The layout of StageRunner's state; a change of what save_state() writes changes it.
+constexpr std::string_view kRunnerStateTag = "stage runner state 1";
+
+// Field lists for both directions: io(x) writes or reads x.
+template <class Io, class T>
+void sample_fields(Io&& io, T& x)
+{
+  io(x.stage);
+  io(x.cycle);
+  io(x.time);
+  io(x.axial_strain);
+  io(x.volumetric_strain);
+  io(x.sigma_1);
+  io(x.sigma_2);
+  io(x.deviatoric);
+  io(x.friction_angle);
+  io(x.void_ratio);
+  io(x.coordination);
+  io(x.unbalanced);
+  io(x.kinetic_energy);
+  io(x.n_particles);
+  io(x.n_cracked);
+  io(x.n_broken);
+  io(x.mean_overlap);
+}
+
+template <class Io, class T>
+void round_fields(Io&& io, T& b)
+{
+  io(b.analysed);
+  io(b.skipped_boundary);
+  io(b.skipped_unloaded);
+  io(b.skipped_small);
+  io(b.newly_cracked);
+  io(b.broken);
+  io(b.rejected_slivers);
+  io(b.solves);
+  io(b.enrichments_removed);
+  io(b.started_tensile);
+  io(b.started_shear);
+  io(b.growth_steps);
+  io(b.arrest_steps);
+  io(b.failing_elsewhere);
+  io(b.second_failure_splits);
+  io(b.chips_dropped);
+  io(b.failed_analyses);
+  io(b.wall_seconds);
+}
+
+template <class Io, class T>
+void report_fields(Io&& io, T& r)
+{
+  io(r.name);
+  io(r.type);
+  io(r.cycles);
+  io(r.reached);
+  io(r.void_ratio_end);
+  io(r.sigma_1_end);
+  io(r.sigma_2_end);
+  io(r.inertial_number);
+  io(r.breakage_rounds);
+  io(r.breakage_interval);
+  io(r.breakage_interval_seconds);
+  io(r.breakage_seconds);
+}
+
+template <class Io, class T>
+void boundary_fields(Io&& io, T& b)
+{
+  io(b.type);
+  io(b.polygon);
+  io(b.area);
+  io(b.width);
+  io(b.height);
+  io(b.centre);
+  io(b.solid_area);
+  io(b.n_boundary_particles);
+}
+} // namespace
+
+void StageRunner::save_state(StateWriter& out) const
+{
+  out.tag(kRunnerStateTag);
+  out.put(mean_diameter_);
+  out.put(n_fixed_);
+  out.put(time_);
+  out.put(current_ != nullptr);
+  if (!current_)
+    return;
+  const Loop& l = *current_;
+  auto put = [&](const auto& v) { out.put(v); };
+  out.put(l.index);
+  report_fields(put, l.report);
+  out.put(static_cast<std::uint64_t>(l.report.rounds.size()));
+  for (const RoundLog& g : l.report.rounds)
+  {
+    out.put(g.axial_strain);
+    round_fields(put, g.round);
+    out.put(g.kinetic_energy_before);
+    out.put(g.kinetic_energy_after_max);
+  }
+  out.put(l.first);
+  out.put(l.e0);
+  out.put(l.own_friction);
+  out.put(l.log_stretch);
+  boundary_fields(put, l.boundary);
+  sample_fields(put, l.x);
+  for (const Servo* v : {&l.servo_x, &l.servo_y})
+  {
+    out.put(v->target);
+    out.put(v->max_rate);
+    out.put(v->integral);
+  }
+  out.put(l.dt_check);
+  out.put(l.breakage);
+  out.put(l.since_round);
+  out.put(l.watch);
+}
+
+void StageRunner::restore_state(StateReader& in)
+{
+  in.expect(kRunnerStateTag);
+  in.get(mean_diameter_);
+  in.get(n_fixed_);
+  in.get(time_);
+  bool in_stage = false;
+  in.get(in_stage);
+  restored_.reset();
+  if (!in_stage)
+    return;
+  Loop l;
+  auto get = [&](auto& v) { in.get(v); };
+  in.get(l.index);
+  require(l.index >= 0 && static_cast<std::size_t>(l.index) < scene_.stages.size(),
+          "the checkpoint's stage is not one of the scene's stages",
+          "resume with the scene the checkpoint was written with", "checkpoint");
+  report_fields(get, l.report);
+  std::uint64_t n = 0;
+  in.get(n);
+  for (std::uint64_t k = 0; k < n; ++k)
+  {
+    RoundLog g;
+    in.get(g.axial_strain);
+    round_fields(get, g.round);
+    in.get(g.kinetic_energy_before);
+    in.get(g.kinetic_energy_after_max);
+    l.report.rounds.push_back(g);
+  }
+  in.get(l.first);
+  in.get(l.e0);
+  in.get(l.own_friction);
+  in.get(l.log_stretch);
+  boundary_fields(get, l.boundary);
+  sample_fields(get, l.x);
+  for (Servo* v : {&l.servo_x, &l.servo_y})
+  {
+    in.get(v->target);
+    in.get(v->max_rate);
+    in.get(v->integral);
+  }
+  in.get(l.dt_check);
+  in.get(l.breakage);
+  in.get(l.since_round);
+  in.get(l.watch);
+  restored_ = std::move(l);
 }
 
 namespace

@@ -30,11 +30,15 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace rubble
 {
+
+class StateWriter;
+class StateReader;
 
 /// One row of the measured curves.
 struct StageSample
@@ -140,13 +144,61 @@ public:
   /// stay evenly spaced in strain when the time step shrinks). Without a coupler, none.
   void set_coupler(Coupler* coupler) { coupler_ = coupler; }
 
-  /// Runs stage `index` of the scene; appends its samples to `samples`.
+  /// Runs stage `index` of the scene; appends its samples to `samples`. `at_check`, if
+  /// given, is called after every check that did not end the stage: the place where
+  /// save_state() can write the stage in progress.
   StageReport run(int index, std::vector<StageSample>& samples, const Progress& progress = {},
-                  const std::function<void(const StageSample&)>& on_sample = {});
+                  const std::function<void(const StageSample&)>& on_sample = {},
+                  const std::function<void()>& at_check = {});
+
+  /// @name Checkpoints (state_io.h)
+  /// save_state(): the runner's state, with the stage in progress if called from run()'s
+  /// `at_check` (the servos, the strains so far, the last sample, the breakage clock).
+  /// restore_state() reads it into a runner made for the restored engine; resume() then
+  /// continues that stage, with the same samples, rounds and report as an uninterrupted
+  /// run() (the samples before the checkpoint are the caller's). Without a stage in
+  /// progress in the state, resume() throws rubble::Error.
+  /// @{
+  void save_state(StateWriter& out) const;
+  void restore_state(StateReader& in);
+  StageReport resume(std::vector<StageSample>& samples, const Progress& progress = {},
+                     const std::function<void(const StageSample&)>& on_sample = {},
+                     const std::function<void()>& at_check = {});
+  /// @}
 
 private:
   /// The sample now; `boundary` receives the boundary state it was measured on.
   StageSample measure(int stage, const Vec2& log_stretch, BoundaryState& boundary) const;
+
+  /// A proportional-integral servo on one stress (stage_runner.cc).
+  struct Servo
+  {
+    double target = 0.0, max_rate = 0.0; ///< Pa, 1/s
+    double integral = 0.0;               ///< 1/s
+    double rate(double sigma, double stiffness, double response, double dt);
+  };
+  /// What run() carries from one check to the next.
+  struct Loop
+  {
+    int index = 0;
+    StageReport report;
+    std::int64_t first = 0; ///< DEM cycles when the stage began
+    double e0 = 0.0;
+    bool own_friction = false;
+    Vec2 log_stretch{0.0, 0.0};
+    BoundaryState boundary;
+    StageSample x;
+    Servo servo_x, servo_y;
+    double dt_check = 0.0;
+    bool breakage = false;
+    double since_round = 0.0;
+    int watch = 0;
+  };
+  StageReport loop(Loop& l, std::vector<StageSample>& samples, const Progress& progress,
+                   const std::function<void(const StageSample&)>& on_sample,
+                   const std::function<void()>& at_check);
+  const Loop* current_ = nullptr; ///< the stage in progress (during run() and resume())
+  std::optional<Loop> restored_;  ///< read by restore_state(), for resume()
 
   DemEngine& engine_;
   const SceneDef& scene_;
