@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace rubble
 {
@@ -369,6 +370,46 @@ void boundary_fields(Io&& io, T& b)
 }
 } // namespace
 
+template <class Io, class L>
+void StageRunner::loop_fields(Io&& io, L& l)
+{
+  io(l.index);
+  report_fields(io, l.report);
+  std::uint64_t n = l.report.rounds.size();
+  io(n);
+  if constexpr (!std::is_const_v<L>)
+  {
+    // Reason: a count no run reaches (a round per 0.01 % of strain is 10^4) is a damaged file.
+    constexpr std::uint64_t kMaxRounds = 100000000;
+    require(n <= kMaxRounds, "the checkpoint's stage holds an impossible number of rounds",
+            "start the run again from its scene", "checkpoint");
+    l.report.rounds.resize(static_cast<std::size_t>(n));
+  }
+  for (auto& g : l.report.rounds)
+  {
+    io(g.axial_strain);
+    round_fields(io, g.round);
+    io(g.kinetic_energy_before);
+    io(g.kinetic_energy_after_max);
+  }
+  io(l.first);
+  io(l.e0);
+  io(l.own_friction);
+  io(l.log_stretch);
+  boundary_fields(io, l.boundary);
+  sample_fields(io, l.x);
+  for (auto* v : {&l.servo_x, &l.servo_y})
+  {
+    io(v->target);
+    io(v->max_rate);
+    io(v->integral);
+  }
+  io(l.dt_check);
+  io(l.breakage);
+  io(l.since_round);
+  io(l.watch);
+}
+
 void StageRunner::save_state(StateWriter& out) const
 {
   out.tag(kRunnerStateTag);
@@ -376,36 +417,8 @@ void StageRunner::save_state(StateWriter& out) const
   out.put(n_fixed_);
   out.put(time_);
   out.put(current_ != nullptr);
-  if (!current_)
-    return;
-  const Loop& l = *current_;
-  auto put = [&](const auto& v) { out.put(v); };
-  out.put(l.index);
-  report_fields(put, l.report);
-  out.put(static_cast<std::uint64_t>(l.report.rounds.size()));
-  for (const RoundLog& g : l.report.rounds)
-  {
-    out.put(g.axial_strain);
-    round_fields(put, g.round);
-    out.put(g.kinetic_energy_before);
-    out.put(g.kinetic_energy_after_max);
-  }
-  out.put(l.first);
-  out.put(l.e0);
-  out.put(l.own_friction);
-  out.put(l.log_stretch);
-  boundary_fields(put, l.boundary);
-  sample_fields(put, l.x);
-  for (const Servo* v : {&l.servo_x, &l.servo_y})
-  {
-    out.put(v->target);
-    out.put(v->max_rate);
-    out.put(v->integral);
-  }
-  out.put(l.dt_check);
-  out.put(l.breakage);
-  out.put(l.since_round);
-  out.put(l.watch);
+  if (current_)
+    loop_fields([&](const auto& v) { out.put(v); }, *current_);
 }
 
 void StageRunner::restore_state(StateReader& in)
@@ -420,39 +433,10 @@ void StageRunner::restore_state(StateReader& in)
   if (!in_stage)
     return;
   Loop l;
-  auto get = [&](auto& v) { in.get(v); };
-  in.get(l.index);
+  loop_fields([&](auto& v) { in.get(v); }, l);
   require(l.index >= 0 && static_cast<std::size_t>(l.index) < scene_.stages.size(),
           "the checkpoint's stage is not one of the scene's stages",
           "resume with the scene the checkpoint was written with", "checkpoint");
-  report_fields(get, l.report);
-  std::uint64_t n = 0;
-  in.get(n);
-  for (std::uint64_t k = 0; k < n; ++k)
-  {
-    RoundLog g;
-    in.get(g.axial_strain);
-    round_fields(get, g.round);
-    in.get(g.kinetic_energy_before);
-    in.get(g.kinetic_energy_after_max);
-    l.report.rounds.push_back(g);
-  }
-  in.get(l.first);
-  in.get(l.e0);
-  in.get(l.own_friction);
-  in.get(l.log_stretch);
-  boundary_fields(get, l.boundary);
-  sample_fields(get, l.x);
-  for (Servo* v : {&l.servo_x, &l.servo_y})
-  {
-    in.get(v->target);
-    in.get(v->max_rate);
-    in.get(v->integral);
-  }
-  in.get(l.dt_check);
-  in.get(l.breakage);
-  in.get(l.since_round);
-  in.get(l.watch);
   restored_ = std::move(l);
 }
 

@@ -197,6 +197,9 @@ private:
   StageReport loop(Loop& l, std::vector<StageSample>& samples, const Progress& progress,
                    const std::function<void(const StageSample&)>& on_sample,
                    const std::function<void()>& at_check);
+  /// Calls io(field) for every field of a Loop, in one order (save_state, restore_state).
+  template <class Io, class L>
+  static void loop_fields(Io&& io, L& loop);
   const Loop* current_ = nullptr; ///< the stage in progress (during run() and resume())
   std::optional<Loop> restored_;  ///< read by restore_state(), for resume()
 
