@@ -1,6 +1,8 @@
 #include "rubble/simulation.h"
 
 #include "rubble/error.h"
+#include "rubble/state_io.h"
+#include "state_fields.h"
 
 #include <algorithm>
 #include <chrono>
@@ -276,6 +278,16 @@ struct Simulation::Running
   std::size_t next = 0;             ///< the next stage to run
   bool broken = false;              ///< a stage was interrupted: the state is not usable
   bool finished = false;            ///< finish() has moved the report out
+  /// What the stage's outputs have taken so far (reset at the start of each stage).
+  struct Track
+  {
+    std::size_t network = 0; ///< index of the next force-network strain (sorted)
+    double next_frame = 0.0; ///< axial strain of the next trajectory frame
+    double last_strain = -1.0;
+    std::map<ParticleId, double> areas_by_id; ///< m^2, sub_circles_of's cache
+  } track;
+  bool resume_stage = false; ///< start_from(): the next run_stage() resumes stage `next`
+  bool in_stage = false;     ///< inside run_stage(): write_state() may be called
 };
 
 Simulation::~Simulation() = default;
@@ -323,6 +335,111 @@ RunReport Simulation::run(const ProgressFn& progress)
 
 void Simulation::start(const ProgressFn& progress)
 {
+  begin(nullptr, progress);
+}
+
+void Simulation::start_from(StateReader& in, const ProgressFn& progress)
+{
+  begin(&in, progress);
+}
+
+namespace
+{
+/// The layout of the Simulation's own part of a checkpoint.
+constexpr std::string_view kSimulationStateTag = "simulation state 1";
+
+/// The run-report parts a checkpoint carries, for both directions (io = put or get; `n`
+/// reads or writes a count and, when reading, resizes).
+template <class Io, class Count, class R>
+void report_so_far_fields(Io&& io, Count&& n, R& report)
+{
+  n(report.samples);
+  for (auto& x : report.samples)
+    state_fields::sample_fields(io, x);
+  n(report.stages);
+  for (auto& st : report.stages)
+    state_fields::report_with_rounds(io, st);
+  n(report.sub_circles);
+  for (auto& c : report.sub_circles)
+  {
+    io(c.stage);
+    io(c.axial_strain);
+    io(c.stress);
+    io(c.n_particles);
+  }
+  n(report.trajectory_frames);
+  for (auto& f : report.trajectory_frames)
+  {
+    io(f.stage);
+    io(f.axial_strain);
+    io(f.ids);
+    io(f.positions);
+  }
+  n(report.networks);
+  for (auto& w : report.networks)
+  {
+    io(w.stage);
+    io(w.axial_strain);
+    io(w.time);
+    n(w.edges);
+    for (auto& e : w.edges)
+    {
+      io(e.a);
+      io(e.b);
+      io(e.normal_force);
+    }
+    io(w.ids);
+    io(w.velocity);
+    io(w.angle);
+    io(w.fate);
+    n(w.cracks);
+    for (auto& c : w.cracks)
+      io(c);
+  }
+  io(report.warnings);
+  io(report.solid_area);
+}
+} // namespace
+
+void Simulation::write_state(StateWriter& out) const
+{
+  require(running_ && running_->in_stage && !running_->finished,
+          "write_state() outside a check of a loading stage",
+          "call it from the check hook (Simulation::set_check_hook)", scene_.source);
+  const Running& r = *running_;
+  out.tag(kSimulationStateTag);
+  out.put(static_cast<std::uint64_t>(scene_.seed));
+  out.put(static_cast<std::uint64_t>(scene_.stages.size()));
+  out.put(static_cast<std::uint64_t>(r.report.particles.shapes.size()));
+  out.put(static_cast<std::uint64_t>(r.next));
+  out.put(r.original);
+  out.put(static_cast<std::uint64_t>(r.track.network));
+  out.put(r.track.next_frame);
+  out.put(r.track.last_strain);
+  out.put(static_cast<std::uint64_t>(r.track.areas_by_id.size()));
+  for (const auto& [id, a] : r.track.areas_by_id)
+  {
+    out.put(id);
+    out.put(a);
+  }
+  auto put = [&](const auto& v) { out.put(v); };
+  auto count = [&](const auto& v) { out.put(static_cast<std::uint64_t>(v.size())); };
+  report_so_far_fields(put, count, r.report);
+  // The shapes of the snapshots: their vertices.
+  for (const NetworkSnapshot& w : r.report.networks)
+  {
+    out.put(static_cast<std::uint64_t>(w.shapes.size()));
+    for (const ConvexPolygon& p : w.shapes)
+      out.put(p.vertices());
+  }
+  r.dem->save_state(out);
+  if (r.coupler)
+    r.coupler->save_state(out);
+  r.runner->save_state(out);
+}
+
+void Simulation::begin(StateReader* in, const ProgressFn& progress)
+{
   if (scene_.specimen)
     throw Error("a specimen scene has no loading stages to run one by one",
                 "run it whole (Simulation::run, rubble.run)", scene_.source);
@@ -343,6 +460,70 @@ void Simulation::start(const ProgressFn& progress)
   if (progress)
     progress(RunProgress{"generating particles", 0, n_stages, 1.0, nullptr, 0.0});
 
+  if (in)
+  {
+    auto refuse = [&](const char* what)
+    {
+      throw Error(std::string("the checkpoint was written for another scene: its ") + what +
+                      " differs",
+                  "resume with the scene the checkpoint was written with", scene_.source);
+    };
+    in->expect(kSimulationStateTag);
+    std::uint64_t v = 0;
+    in->get(v);
+    if (v != static_cast<std::uint64_t>(scene_.seed))
+      refuse("seed");
+    in->get(v);
+    if (v != scene_.stages.size())
+      refuse("number of stages");
+    in->get(v);
+    if (v != report.particles.shapes.size())
+      refuse("number of particles");
+    in->get(v);
+    if (v >= scene_.stages.size())
+      refuse("stage in progress");
+    r.next = static_cast<std::size_t>(v);
+    in->get(r.original);
+    in->get(v);
+    r.track.network = static_cast<std::size_t>(v);
+    in->get(r.track.next_frame);
+    in->get(r.track.last_strain);
+    in->get(v);
+    for (std::uint64_t k = 0; k < v; ++k)
+    {
+      ParticleId id;
+      double a = 0.0;
+      in->get(id);
+      in->get(a);
+      r.track.areas_by_id.emplace(id, a);
+    }
+    auto get = [&](auto& x) { in->get(x); };
+    auto count = [&](auto& x)
+    {
+      std::uint64_t n = 0;
+      in->get(n);
+      // Reason: every element takes at least a byte; more than the file holds is damage.
+      constexpr std::uint64_t kMaxElements = std::uint64_t{1} << 40;
+      require(n < kMaxElements, "the checkpoint holds an impossible count",
+              "start the run again from its scene", "checkpoint");
+      x.resize(static_cast<std::size_t>(n));
+    };
+    const double solid_area = report.solid_area;
+    report_so_far_fields(get, count, report);
+    report.solid_area = solid_area;
+    std::vector<Vec2> vertices;
+    for (NetworkSnapshot& w : report.networks)
+    {
+      in->get(v);
+      w.shapes.clear();
+      for (std::uint64_t k = 0; k < v; ++k)
+      {
+        in->get(vertices);
+        w.shapes.emplace_back(vertices);
+      }
+    }
+  }
+
   // Only what the scene declares is built.
   if (needs_crack_solver())
   {
@@ -354,17 +535,30 @@ void Simulation::start(const ProgressFn& progress)
   r.dem = registry_.make_dem_engine(scene_);
   r.dem->set_threads(threads_);
   report.dem_built = true;
-  const ParticleSet& set = report.particles;
-  for (std::size_t i = 0; i < set.shapes.size(); ++i)
-    r.dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
-  r.dem->set_boundary(scene_.boundary.type);
+  if (in)
+    r.dem->restore_state(*in);
+  else
+  {
+    const ParticleSet& set = report.particles;
+    for (std::size_t i = 0; i < set.shapes.size(); ++i)
+      r.dem->add_particle(ParticleDef{set.shapes[i], set.material[i], {0.0, 0.0}, 0.0, false});
+    r.dem->set_boundary(scene_.boundary.type);
+  }
   r.runner = std::make_unique<StageRunner>(*r.dem, scene_);
   if (r.crack)
   {
     r.coupler = std::make_unique<Coupler>(*r.dem, *r.crack, scene_, threads_);
     r.runner->set_coupler(r.coupler.get());
+    if (in)
+      r.coupler->restore_state(*in);
   }
-  r.original = free_ids(*r.dem);
+  if (in)
+  {
+    r.runner->restore_state(*in);
+    r.resume_stage = true;
+  }
+  else
+    r.original = free_ids(*r.dem);
 }
 
 Simulation::Running& Simulation::running(const char* what)
@@ -413,35 +607,41 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
   const int n_stages = static_cast<int>(scene_.stages.size());
   // Force networks of a shear stage, when its axial strain first reaches each of the
   // requested strains.
-  std::size_t next = 0;
   std::vector<double> wanted = scene_.output.force_network_strains;
   std::sort(wanted.begin(), wanted.end());
   const OutputDef& o = scene_.output;
-  double next_frame = 0.0; // axial strain of the next trajectory frame
-  double last_strain = -1.0;
-  std::map<ParticleId, double> areas_by_id;
+  if (!r.resume_stage)
+    r.track = Running::Track{};
+  Running::Track& t = r.track;
   auto on_sample = [&](const StageSample& x)
   {
     if (scene_.stages[k].type != StageType::biaxial_shear)
       return;
     const int stage = static_cast<int>(k);
-    last_strain = x.axial_strain;
+    t.last_strain = x.axial_strain;
     if (!o.sub_circle_radii.empty())
       report.sub_circles.push_back(sub_circles_of(dem, stage, x.axial_strain, o.sub_circle_radii,
-                                                  scene_.dem.thickness, areas_by_id));
-    if (o.trajectory_strain_step > 0.0 && x.axial_strain >= next_frame)
+                                                  scene_.dem.thickness, t.areas_by_id));
+    if (o.trajectory_strain_step > 0.0 && x.axial_strain >= t.next_frame)
     {
       report.trajectory_frames.push_back(trajectory_frame_of(dem, stage, x.axial_strain));
-      while (next_frame <= x.axial_strain)
-        next_frame += o.trajectory_strain_step;
+      while (t.next_frame <= x.axial_strain)
+        t.next_frame += o.trajectory_strain_step;
     }
-    if (next < wanted.size() && x.axial_strain >= wanted[next])
+    if (t.network < wanted.size() && x.axial_strain >= wanted[t.network])
     {
-      while (next < wanted.size() && x.axial_strain >= wanted[next])
-        ++next;
+      while (t.network < wanted.size() && x.axial_strain >= wanted[t.network])
+        ++t.network;
       report.networks.push_back(network_of(dem, r.coupler.get(), r.original, x));
     }
   };
+  std::function<void()> at_check;
+  if (check_hook_)
+    at_check = [&]
+    {
+      check_hook_(RunProgress{scene_.stages[k].name, static_cast<int>(k) + 1, n_stages, 0.0,
+                              &report.samples.back(), dem.time_step()});
+    };
   auto stage_progress = [&](const std::string& name, double f)
   {
     if (progress)
@@ -450,8 +650,13 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
                            dem.time_step()});
   };
   r.broken = true; // until the stage has run to its end
+  r.in_stage = true;
   report.stages.push_back(
-      r.runner->run(static_cast<int>(k), report.samples, stage_progress, on_sample));
+      r.resume_stage ? r.runner->resume(report.samples, stage_progress, on_sample, at_check)
+                     : r.runner->run(static_cast<int>(k), report.samples, stage_progress, on_sample,
+                                     at_check));
+  r.in_stage = false;
+  r.resume_stage = false;
   r.broken = false;
   ++r.next;
   const StageReport& done = report.stages.back();
@@ -476,8 +681,9 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
   // The trajectories end with the stage.
   if (o.trajectory_strain_step > 0.0 && !report.trajectory_frames.empty() &&
       report.trajectory_frames.back().stage == static_cast<int>(k) &&
-      report.trajectory_frames.back().axial_strain < last_strain)
-    report.trajectory_frames.push_back(trajectory_frame_of(dem, static_cast<int>(k), last_strain));
+      report.trajectory_frames.back().axial_strain < t.last_strain)
+    report.trajectory_frames.push_back(
+        trajectory_frame_of(dem, static_cast<int>(k), t.last_strain));
   return done;
 }
 

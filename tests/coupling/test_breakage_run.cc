@@ -8,6 +8,7 @@
 #include "rubble/io/scene_reader.h"
 #include "rubble/io/staged_output.h"
 #include "rubble/simulation.h"
+#include "rubble/state_io.h"
 
 #include <algorithm>
 #include <cmath>
@@ -272,6 +273,73 @@ struct LoadedParticle
   }
 };
 } // namespace
+
+TEST(BreakageRun, ARunResumedFromACheckpointAfterABreakageRoundIsTheUninterruptedRun)
+{
+  // The reduced BE scene to 1.5 %, with force networks, trajectories and sub-circles on the
+  // way: its whole state written at the first check right after a breakage round that broke
+  // grains (mid-shear), and a new simulation, on two threads, started from it. Everything
+  // it reports is the uninterrupted run's.
+  SceneDef scene = reduced_breakage_scene();
+  scene.stages.back().max_axial_strain = 0.015;
+  scene.output.force_network_strains = {0.0, 0.004, 0.012};
+  scene.output.trajectory_strain_step = 0.003;
+  scene.output.sub_circle_radii = {0.15, 0.3};
+  const BackendRegistry registry = builtin_backends();
+
+  Simulation a(scene, registry, 1);
+  StateWriter w;
+  int broken_before = 0;
+  bool written = false;
+  std::int64_t written_at = 0;
+  a.set_check_hook(
+      [&](const RunProgress& p)
+      {
+        if (written || p.stage_number != 4)
+          return;
+        if (p.sample->n_broken > broken_before && broken_before > 0)
+        {
+          a.write_state(w);
+          written = true;
+          written_at = p.sample->cycle;
+        }
+        broken_before = p.sample->n_broken;
+      });
+  const RunReport one = a.run();
+  ASSERT_TRUE(written) << "no second breakage round broke grains before 1.5 %";
+
+  Simulation b(scene, registry, 2);
+  StateReader r(w.bytes());
+  b.start_from(r);
+  EXPECT_TRUE(r.done());
+  while (!b.stages_done())
+    b.run_stage();
+  const RunReport two = b.finish();
+
+  EXPECT_GT(one.breakage.broken, broken_before)
+      << "breakage after the checkpoint, at cycle " << written_at;
+  EXPECT_EQ(summary_without_timing(scene, one, "resume_a"),
+            summary_without_timing(scene, two, "resume_b"));
+  ASSERT_EQ(one.samples.size(), two.samples.size());
+  for (std::size_t k = 0; k < one.samples.size(); ++k)
+  {
+    ASSERT_EQ(one.samples[k].sigma_1, two.samples[k].sigma_1) << "sample " << k;
+    ASSERT_EQ(one.samples[k].void_ratio, two.samples[k].void_ratio) << "sample " << k;
+    ASSERT_EQ(one.samples[k].n_broken, two.samples[k].n_broken) << "sample " << k;
+  }
+  ASSERT_EQ(one.final_shapes.size(), two.final_shapes.size());
+  for (std::size_t k = 0; k < one.final_shapes.size(); ++k)
+    ASSERT_EQ(one.final_shapes[k].vertices(), two.final_shapes[k].vertices()) << "particle " << k;
+  EXPECT_EQ(one.final_fragment, two.final_fragment);
+  ASSERT_EQ(one.networks.size(), two.networks.size());
+  for (std::size_t k = 0; k < one.networks.size(); ++k)
+  {
+    EXPECT_EQ(one.networks[k].fate, two.networks[k].fate) << "network " << k;
+    EXPECT_EQ(one.networks[k].cracks, two.networks[k].cracks) << "network " << k;
+  }
+  EXPECT_EQ(one.trajectory_frames.size(), two.trajectory_frames.size());
+  EXPECT_EQ(one.sub_circles.size(), two.sub_circles.size());
+}
 
 TEST(XfemCache, TheBudgetIsRespectedAndEvictedModelsGiveTheSameResults)
 {

@@ -26,6 +26,9 @@
 namespace rubble
 {
 
+class StateWriter;
+class StateReader;
+
 /// What a run reports while it runs, to its progress callback (a progress line, a log).
 struct RunProgress
 {
@@ -145,6 +148,23 @@ public:
   RunReport finish();
   /// @}
 
+  /// @name Checkpoints (state_io.h)
+  /// `hook` is called after every check of a loading stage (every kCheckInterval DEM cycles)
+  /// that did not end it; from inside it, write_state() writes the whole run so far: the
+  /// report, the DEM engine, the coupler's cracks and the stage in progress (not the crack
+  /// solver's cached models, which are rebuilt, nor the generated particles, which check()
+  /// makes again from the scene). start_from() is start() for a run from such a state, made
+  /// with the same scene; run_stage() then resumes the stage, and the report from finish()
+  /// is the uninterrupted run's (wall times and the crack cache's counts aside).
+  /// @{
+  void set_check_hook(std::function<void(const RunProgress&)> hook)
+  {
+    check_hook_ = std::move(hook);
+  }
+  void write_state(StateWriter& out) const;
+  void start_from(StateReader& in, const ProgressFn& progress = {});
+  /// @}
+
   Simulation(Simulation&&) noexcept;
   ~Simulation();
 
@@ -164,6 +184,9 @@ private:
   struct Running;
   Running& running(const char* what);
   std::unique_ptr<Running> running_; ///< between start() and finish()
+  std::function<void(const RunProgress&)> check_hook_;
+  /// start() and start_from(): `in` null builds the run from the scene.
+  void begin(StateReader* in, const ProgressFn& progress);
 };
 
 /// The largest inertial number check() accepts for a biaxial shear, I = rate d_mean

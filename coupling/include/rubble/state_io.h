@@ -17,6 +17,7 @@
 
 #include "rubble/error.h"
 #include "rubble/geometry/convex_polygon.h"
+#include "rubble/particle_id.h"
 
 #include <cstdint>
 #include <cstring>
@@ -30,11 +31,12 @@ namespace rubble
 
 namespace state_detail
 {
-/// A type written as its bytes: arithmetic types, enums, and Eigen's fixed-size matrices of
-/// doubles (contiguous, no padding).
+/// A type written as its bytes: arithmetic types, enums, Eigen's fixed-size matrices of
+/// doubles and particle ids (contiguous, no padding).
 template <class T>
 inline constexpr bool is_raw = std::is_arithmetic_v<T> || std::is_enum_v<T> ||
-                               std::is_same_v<T, Vec2> || std::is_same_v<T, Mat2>;
+                               std::is_same_v<T, Vec2> || std::is_same_v<T, Mat2> ||
+                               std::is_same_v<T, ParticleId>;
 } // namespace state_detail
 
 class StateWriter
