@@ -10,6 +10,7 @@ add_library(rubble_adapters
   src/scene_help.cc
   src/run_summary.cc
   src/install_paths.cc
+  src/checkpoint_file.cc
 )
 target_include_directories(rubble_adapters PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -2,6 +2,8 @@
 ///
 ///   rubble check SCENE [--set key.path=value]...
 ///   rubble run SCENE --out DIR [--force] [--set key.path=value]... [--threads N]
+///              [--checkpoint-every-percent X]
+///   rubble resume DIR [--threads N]
 ///   rubble help [scene [TABLE]]
 ///   rubble --version
 ///
@@ -12,6 +14,7 @@
 #include "rubble/dem/register.h"
 #include "rubble/error.h"
 #include "rubble/fem/register.h"
+#include "rubble/io/checkpoint_file.h"
 #include "rubble/io/install_paths.h"
 #include "rubble/io/progress.h"
 #include "rubble/io/result_writer.h"
@@ -20,11 +23,16 @@
 #include "rubble/io/specimen_writer.h"
 #include "rubble/io/staged_output.h"
 #include "rubble/simulation.h"
+#include "rubble/state_io.h"
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <memory>
+#include <sstream>
 #include <string>
 #include <sys/ioctl.h>
 #include <unistd.h>
@@ -37,7 +45,8 @@ const char* kUsage = R"(rubble - breakage of angular rock particles in 2D (DEM +
 usage:
   rubble check SCENE [--set key.path=value]...      validate a scene, write nothing
   rubble run SCENE --out DIR [--force] [--set key.path=value]... [--threads N]
-                                                    run a scene, results into DIR
+             [--checkpoint-every-percent X]         run a scene, results into DIR
+  rubble resume DIR [--threads N]                   finish a run from its last checkpoint
   rubble help [scene [TABLE]]                       this text, or the scene keys (of TABLE)
   rubble --version                                  versions of rubble and its backends
 
@@ -48,6 +57,10 @@ usage:
       do not depend on it.
 --force: replace a non-empty DIR as a whole (without it, run refuses one). DIR may not be
       /, the working folder or a parent of it, a folder holding the scene or a git repository.
+--checkpoint-every-percent X: during each biaxial shear, write the run's state to
+      DIR.checkpoint.h5 every X % of its axial strain (replaced each time, removed when the
+      run ends well). If the run is killed, `rubble resume DIR` finishes it from there, with
+      the results of an uninterrupted run.
 Exit status: 0 success; 2 bad input, refused before any work; 3 an error after the work
       started; 4 a strict = true run with warnings (results written); 70 internal error;
       130 / 143 interrupted (SIGINT / SIGTERM; nothing is written under DIR).
@@ -60,9 +73,10 @@ struct Options
   std::string out;
   std::vector<std::string> overrides;
   std::string topic;
-  std::string table;  ///< rubble help scene TABLE
-  int threads = 0;    ///< 0: all hardware threads
-  bool force = false; ///< --force: replace a non-empty --out
+  std::string table;               ///< rubble help scene TABLE
+  int threads = 0;                 ///< 0: all hardware threads
+  bool force = false;              ///< --force: replace a non-empty --out
+  double checkpoint_percent = 0.0; ///< --checkpoint-every-percent; 0: none
 };
 
 /// Set once a run has started work (after every check): errors then exit with 3.
@@ -108,6 +122,17 @@ Options parse(int argc, char** argv)
         throw Error("--threads must be a whole number from 1 to 1024, not '" + v + "'",
                     "write --threads 2, or leave it out to use every core", "rubble " + o.command);
       o.threads = static_cast<int>(n);
+    }
+    else if (a == "--checkpoint-every-percent")
+    {
+      const std::string v = value(a);
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(x > 0.0 && x <= 100.0))
+        throw Error("--checkpoint-every-percent must be a number in (0, 100], not '" + v + "'",
+                    "write --checkpoint-every-percent 10 for a checkpoint every 10 % of the shear",
+                    "rubble " + o.command);
+      o.checkpoint_percent = x;
     }
     else if (!a.empty() && a[0] == '-')
       throw Error("unknown option '" + a + "'", "see `rubble help`", "rubble " + o.command);
@@ -167,45 +192,111 @@ int check(const Options& o)
   return 0;
 }
 
-int run(const Options& o)
+/// The text of the scene file (kept in a checkpoint, so that a resume reads the same scene).
+std::string file_text(const std::string& path)
 {
-  rubble::require(!o.scene.empty(), "no scene file given", "write rubble run SCENE.toml --out DIR",
-                  "rubble run");
-  rubble::require(!o.out.empty(), "no output folder given", "add --out DIR", "rubble run");
-  g_scene_file = o.scene;
-  rubble::io::check_output_folder(o.out, o.scene, o.force);
-  const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
-  g_seed = scene.seed;
-  g_seed_known = true;
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// What run and resume share: the stages (from the scene or from a checkpoint's state), the
+/// writers, the exit status. `resume_from`: a checkpoint, or null.
+int run_simulation(const Options& o, const std::string& scene_path, const std::string& scene_text,
+                   const rubble::SceneDef& scene, const rubble::io::Checkpoint* resume_from)
+{
   const rubble::BackendRegistry registry = builtin_backends();
   rubble::Simulation simulation(scene, registry, o.threads);
   simulation.check();
+  const std::string checkpoint = rubble::io::checkpoint_path(o.out);
+  const double every = resume_from ? resume_from->every_percent : o.checkpoint_percent;
+  if (every > 0.0)
+  {
+    // Every `every` % of each shear's axial strain, counted from the stage's start.
+    auto next = std::make_shared<std::pair<int, double>>(0, 0.0); // stage, next fraction
+    if (resume_from)
+    {
+      // As the interrupted run had it: the first multiple of the interval past the
+      // checkpoint's strain.
+      const double f =
+          resume_from->axial_strain /
+          scene.stages[static_cast<std::size_t>(resume_from->stage_number - 1)].max_axial_strain;
+      *next = {resume_from->stage_number, every / 100.0};
+      while (next->second <= f)
+        next->second += every / 100.0;
+    }
+    simulation.set_check_hook(
+        [&, next](const rubble::RunProgress& p)
+        {
+          const rubble::StageDef& st = scene.stages[static_cast<std::size_t>(p.stage_number - 1)];
+          if (st.type != rubble::StageType::biaxial_shear || !p.sample)
+            return;
+          if (next->first != p.stage_number)
+            *next = {p.stage_number, every / 100.0};
+          const double f = p.sample->axial_strain / st.max_axial_strain;
+          if (f < next->second)
+            return;
+          while (next->second <= f)
+            next->second += every / 100.0;
+          rubble::StateWriter w;
+          simulation.write_state(w);
+          rubble::io::Checkpoint c;
+          c.version = RUBBLE_VERSION;
+          c.scene_path = scene_path;
+          c.scene_text = scene_text;
+          c.overrides = resume_from ? resume_from->overrides : o.overrides;
+          c.every_percent = every;
+          c.stage_number = p.stage_number;
+          c.axial_strain = p.sample->axial_strain;
+          c.cycle = p.sample->cycle;
+          c.state = w.bytes();
+          rubble::io::write_checkpoint(checkpoint, c);
+        });
+  }
 
   // Everything is written to a staging folder and put in the place of --out only at the end.
-  rubble::io::StagedOutput out(o.out, o.scene, o.force);
+  rubble::io::StagedOutput out(o.out, scene_path, o.force);
   g_started = true;
   std::vector<std::string> warnings;
   try
   {
     rubble::io::ProgressBar bar(scene);
-    const rubble::RunReport report =
-        simulation.run([&](const rubble::RunProgress& p) { bar.update(p); });
+    auto progress = [&](const rubble::RunProgress& p) { bar.update(p); };
+    rubble::RunReport report;
+    if (resume_from)
+    {
+      rubble::StateReader in(resume_from->state);
+      simulation.start_from(in, progress);
+      while (!simulation.stages_done())
+        simulation.run_stage(progress);
+      report = simulation.finish();
+    }
+    else
+      report = simulation.run(progress);
     bar.finish();
     for (const std::string& w : report.warnings)
       std::fprintf(stderr, "rubble: warning: %s\n", w.c_str());
+    const std::vector<std::string>& overrides = resume_from ? resume_from->overrides : o.overrides;
     if (report.specimen)
-      warnings = rubble::io::write_specimen_results(scene, report, {o.scene, o.overrides}, out);
+      warnings = rubble::io::write_specimen_results(scene, report, {scene_path, overrides}, out);
     else
-      warnings = rubble::io::write_results(scene, report, {o.scene, o.overrides}, out);
+      warnings = rubble::io::write_results(scene, report, {scene_path, overrides}, out);
     out.commit();
+    std::error_code ec;
+    std::filesystem::remove(checkpoint, ec); // the run is complete: its results replace it
     std::fputs(rubble::io::key_results(scene, report, o.out).c_str(), stdout);
   }
   catch (const rubble::Error& e)
   {
     const std::string kept = out.keep();
-    std::fprintf(stderr, "%s\nrubble: the run failed after it started; %s\n", e.what(),
-                 kept.empty() ? ("nothing was written under " + o.out).c_str()
-                              : ("what it wrote is kept in " + kept).c_str());
+    std::fprintf(
+        stderr, "%s\nrubble: the run failed after it started; %s%s\n", e.what(),
+        kept.empty() ? ("nothing was written under " + o.out).c_str()
+                     : ("what it wrote is kept in " + kept).c_str(),
+        std::filesystem::exists(checkpoint)
+            ? ("; its last checkpoint is " + checkpoint + " (rubble resume " + o.out + ")").c_str()
+            : "");
     return 3;
   }
   if (scene.strict && !warnings.empty())
@@ -217,6 +308,48 @@ int run(const Options& o)
     return 4;
   }
   return 0;
+}
+
+int run(const Options& o)
+{
+  rubble::require(!o.scene.empty(), "no scene file given", "write rubble run SCENE.toml --out DIR",
+                  "rubble run");
+  rubble::require(!o.out.empty(), "no output folder given", "add --out DIR", "rubble run");
+  g_scene_file = o.scene;
+  rubble::io::check_output_folder(o.out, o.scene, o.force);
+  const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
+  g_seed = scene.seed;
+  g_seed_known = true;
+  if (o.checkpoint_percent > 0.0)
+    rubble::require(scene.dem.engine == "polygon",
+                    "--checkpoint-every-percent needs the polygon DEM engine (Box2D's contact "
+                    "state cannot be written)",
+                    "leave dem.engine at \"polygon\", or run without checkpoints",
+                    "--checkpoint-every-percent");
+  return run_simulation(o, o.scene, file_text(o.scene), scene, nullptr);
+}
+
+int resume(Options o)
+{
+  rubble::require(!o.scene.empty(), "no run folder given",
+                  "write rubble resume DIR (the run's --out)", "rubble resume");
+  rubble::require(o.overrides.empty() && o.checkpoint_percent == 0.0 && !o.force,
+                  "resume takes no --set, --force or --checkpoint-every-percent: the run goes on "
+                  "as it was started",
+                  "write rubble resume DIR [--threads N]", "rubble resume");
+  o.out = o.scene;
+  const rubble::io::Checkpoint c =
+      rubble::io::read_checkpoint(rubble::io::checkpoint_path(o.out), RUBBLE_VERSION);
+  g_scene_file = c.scene_path;
+  rubble::io::check_output_folder(o.out, c.scene_path, false);
+  const rubble::SceneDef scene =
+      rubble::io::read_scene_string(c.scene_text, c.scene_path, c.overrides);
+  g_seed = scene.seed;
+  g_seed_known = true;
+  std::fprintf(stderr, "rubble: resuming %s from stage %d at %.3g %% axial strain (cycle %lld)\n",
+               c.scene_path.c_str(), c.stage_number, 100.0 * c.axial_strain,
+               static_cast<long long>(c.cycle));
+  return run_simulation(o, c.scene_path, c.scene_text, scene, &c);
 }
 } // namespace
 
@@ -230,6 +363,8 @@ int main(int argc, char** argv)
       return check(o);
     if (o.command == "run")
       return run(o);
+    if (o.command == "resume")
+      return resume(o);
     if (o.command == "help" || o.command == "--help" || o.command == "-h")
     {
       if (o.topic == "scene")
@@ -250,7 +385,7 @@ int main(int argc, char** argv)
       return 0;
     }
     throw rubble::Error("unknown command '" + o.command + "'",
-                        "the commands are check, run, help; see `rubble help`", "rubble");
+                        "the commands are check, run, resume, help; see `rubble help`", "rubble");
   }
   catch (const rubble::Error& e)
   {

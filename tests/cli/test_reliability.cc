@@ -237,6 +237,65 @@ TEST(Reliability, SigintAndSigtermLeaveNoPartialFolder)
   fs::remove_all(d);
 }
 
+TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
+{
+  // The reduced BE scene to 1.5 % with a checkpoint every 30 % of the shear: run once
+  // through, and once killed (SIGKILL, no clean-up) right after its first checkpoint, then
+  // finished by `rubble resume`. The curves and final particles are the same to the byte, and
+  // a finished run leaves no checkpoint behind.
+  const fs::path d = temp_dir("resume");
+  const std::string scene = kExamples + "/../tests/data/reduced_breakage.toml";
+  const std::vector<std::string> common = {"--set",
+                                           "stage[3].max_axial_strain_percent=1.5",
+                                           "--checkpoint-every-percent",
+                                           "30",
+                                           "--threads",
+                                           "1"};
+  std::string args = "run " + scene + " --out " + (d / "a").string();
+  for (const std::string& a : common)
+    args += " " + a;
+  const Result whole = run_rubble(args);
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  EXPECT_FALSE(fs::exists(d / "a.checkpoint.h5"));
+
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    std::vector<std::string> v = {RUBBLE_EXE, "run", scene, "--out", (d / "b").string()};
+    v.insert(v.end(), common.begin(), common.end());
+    std::vector<char*> argv;
+    for (std::string& a : v)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(RUBBLE_EXE, argv.data());
+    ::_exit(127);
+  }
+  const fs::path checkpoint = d / "b.checkpoint.h5";
+  for (int k = 0; k < 12000 && !fs::exists(checkpoint); ++k) // up to 120 s
+    ::usleep(10000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  ASSERT_TRUE(fs::exists(checkpoint));
+  EXPECT_FALSE(fs::exists(d / "b"));
+
+  const Result resumed = run_rubble("resume " + (d / "b").string() + " --threads 2");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
+  EXPECT_EQ(read(d / "a" / "curves.csv"), read(d / "b" / "curves.csv"));
+  EXPECT_EQ(read(d / "a" / "particles_final.csv"), read(d / "b" / "particles_final.csv"));
+  EXPECT_FALSE(fs::exists(checkpoint));
+
+  // Nothing to resume, and a bad interval: refused before any work.
+  const Result none = run_rubble("resume " + (d / "c").string());
+  EXPECT_EQ(none.status, 2) << none.output;
+  EXPECT_NE(none.output.find("no checkpoint at"), std::string::npos) << none.output;
+  const Result bad = run_rubble(args + "0 --checkpoint-every-percent 0");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  fs::remove_all(d);
+}
+
 TEST(Reliability, AStageThatMissesItsTargetIsAWarningAndFailsAStrictRun)
 {
   const fs::path d = temp_dir("warnings");
