@@ -2,7 +2,7 @@
 ///
 ///   rubble check SCENE [--set key.path=value]...
 ///   rubble run SCENE --out DIR [--force] [--set key.path=value]... [--threads N]
-///              [--checkpoint-every-percent X]
+///              [--checkpoint-every-percent X] [--checkpoint-every-minutes M]
 ///   rubble resume DIR [--threads N]
 ///   rubble help [scene [TABLE]]
 ///   rubble --version
@@ -25,6 +25,7 @@
 #include "rubble/simulation.h"
 #include "rubble/state_io.h"
 
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -45,7 +46,8 @@ const char* kUsage = R"(rubble - breakage of angular rock particles in 2D (DEM +
 usage:
   rubble check SCENE [--set key.path=value]...      validate a scene, write nothing
   rubble run SCENE --out DIR [--force] [--set key.path=value]... [--threads N]
-             [--checkpoint-every-percent X]         run a scene, results into DIR
+             [--checkpoint-every-percent X] [--checkpoint-every-minutes M]
+                                                    run a scene, results into DIR
   rubble resume DIR [--threads N]                   finish a run from its last checkpoint
   rubble help [scene [TABLE]]                       this text, or the scene keys (of TABLE)
   rubble --version                                  versions of rubble and its backends
@@ -61,6 +63,7 @@ usage:
       DIR.checkpoint.h5 every X % of its axial strain (replaced each time, removed when the
       run ends well). If the run is killed, `rubble resume DIR` finishes it from there, with
       the results of an uninterrupted run.
+--checkpoint-every-minutes M: the same every M minutes of wall time, in any stage.
 Exit status: 0 success; 2 bad input, refused before any work; 3 an error after the work
       started; 4 a strict = true run with warnings (results written); 70 internal error;
       130 / 143 interrupted (SIGINT / SIGTERM; nothing is written under DIR).
@@ -77,6 +80,7 @@ struct Options
   int threads = 0;                 ///< 0: all hardware threads
   bool force = false;              ///< --force: replace a non-empty --out
   double checkpoint_percent = 0.0; ///< --checkpoint-every-percent; 0: none
+  double checkpoint_minutes = 0.0; ///< --checkpoint-every-minutes; 0: none
 };
 
 /// Set once a run has started work (after every check): errors then exit with 3.
@@ -133,6 +137,17 @@ Options parse(int argc, char** argv)
                     "write --checkpoint-every-percent 10 for a checkpoint every 10 % of the shear",
                     "rubble " + o.command);
       o.checkpoint_percent = x;
+    }
+    else if (a == "--checkpoint-every-minutes")
+    {
+      const std::string v = value(a);
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(x > 0.0 && x <= 1e6))
+        throw Error("--checkpoint-every-minutes must be a positive number, not '" + v + "'",
+                    "write --checkpoint-every-minutes 30 for a checkpoint every half hour",
+                    "rubble " + o.command);
+      o.checkpoint_minutes = x;
     }
     else if (!a.empty() && a[0] == '-')
       throw Error("unknown option '" + a + "'", "see `rubble help`", "rubble " + o.command);
@@ -211,11 +226,13 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
   simulation.check();
   const std::string checkpoint = rubble::io::checkpoint_path(o.out);
   const double every = resume_from ? resume_from->every_percent : o.checkpoint_percent;
-  if (every > 0.0)
+  const double minutes = resume_from ? resume_from->every_minutes : o.checkpoint_minutes;
+  if (every > 0.0 || minutes > 0.0)
   {
-    // Every `every` % of each shear's axial strain, counted from the stage's start.
+    // Every `every` % of each shear's axial strain, counted from the stage's start, and
+    // every `minutes` of wall time in any stage.
     auto next = std::make_shared<std::pair<int, double>>(0, 0.0); // stage, next fraction
-    if (resume_from)
+    if (resume_from && every > 0.0)
     {
       // As the interrupted run had it: the first multiple of the interval past the
       // checkpoint's strain.
@@ -226,19 +243,33 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
       while (next->second <= f)
         next->second += every / 100.0;
     }
+    auto last =
+        std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
     simulation.set_check_hook(
-        [&, next](const rubble::RunProgress& p)
+        [&, next, last](const rubble::RunProgress& p)
         {
+          if (!p.sample)
+            return;
           const rubble::StageDef& st = scene.stages[static_cast<std::size_t>(p.stage_number - 1)];
-          if (st.type != rubble::StageType::biaxial_shear || !p.sample)
+          bool now = false;
+          if (every > 0.0 && st.type == rubble::StageType::biaxial_shear)
+          {
+            if (next->first != p.stage_number)
+              *next = {p.stage_number, every / 100.0};
+            const double f = p.sample->axial_strain / st.max_axial_strain;
+            if (f >= next->second)
+            {
+              now = true;
+              while (next->second <= f)
+                next->second += every / 100.0;
+            }
+          }
+          const auto t = std::chrono::steady_clock::now();
+          if (minutes > 0.0 && std::chrono::duration<double>(t - *last).count() >= 60.0 * minutes)
+            now = true;
+          if (!now)
             return;
-          if (next->first != p.stage_number)
-            *next = {p.stage_number, every / 100.0};
-          const double f = p.sample->axial_strain / st.max_axial_strain;
-          if (f < next->second)
-            return;
-          while (next->second <= f)
-            next->second += every / 100.0;
+          *last = t;
           rubble::StateWriter w;
           simulation.write_state(w);
           rubble::io::Checkpoint c;
@@ -247,6 +278,7 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
           c.scene_text = scene_text;
           c.overrides = resume_from ? resume_from->overrides : o.overrides;
           c.every_percent = every;
+          c.every_minutes = minutes;
           c.stage_number = p.stage_number;
           c.axial_strain = p.sample->axial_strain;
           c.cycle = p.sample->cycle;
@@ -320,12 +352,13 @@ int run(const Options& o)
   const rubble::SceneDef scene = rubble::io::read_scene_file(o.scene, o.overrides);
   g_seed = scene.seed;
   g_seed_known = true;
-  if (o.checkpoint_percent > 0.0)
+  if (o.checkpoint_percent > 0.0 || o.checkpoint_minutes > 0.0)
     rubble::require(scene.dem.engine == "polygon",
-                    "--checkpoint-every-percent needs the polygon DEM engine (Box2D's contact "
-                    "state cannot be written)",
+                    "checkpoints need the polygon DEM engine (Box2D's contact state cannot be "
+                    "written)",
                     "leave dem.engine at \"polygon\", or run without checkpoints",
-                    "--checkpoint-every-percent");
+                    o.checkpoint_percent > 0.0 ? "--checkpoint-every-percent"
+                                               : "--checkpoint-every-minutes");
   return run_simulation(o, o.scene, file_text(o.scene), scene, nullptr);
 }
 
@@ -333,9 +366,10 @@ int resume(Options o)
 {
   rubble::require(!o.scene.empty(), "no run folder given",
                   "write rubble resume DIR (the run's --out)", "rubble resume");
-  rubble::require(o.overrides.empty() && o.checkpoint_percent == 0.0 && !o.force,
-                  "resume takes no --set, --force or --checkpoint-every-percent: the run goes on "
-                  "as it was started",
+  rubble::require(o.overrides.empty() && o.checkpoint_percent == 0.0 &&
+                      o.checkpoint_minutes == 0.0 && !o.force,
+                  "resume takes no --set, --force or --checkpoint-every-...: the run goes on as "
+                  "it was started",
                   "write rubble resume DIR [--threads N]", "rubble resume");
   o.out = o.scene;
   const rubble::io::Checkpoint c =

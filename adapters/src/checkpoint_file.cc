@@ -107,6 +107,7 @@ void write_checkpoint(const std::string& path, const Checkpoint& c)
       joined += s + '\n';
     put_string(file.id, "overrides", joined);
     put_number(file.id, "every_percent", c.every_percent, H5T_NATIVE_DOUBLE);
+    put_number(file.id, "every_minutes", c.every_minutes, H5T_NATIVE_DOUBLE);
     put_number(file.id, "stage_number", c.stage_number, H5T_NATIVE_INT);
     put_number(file.id, "axial_strain", c.axial_strain, H5T_NATIVE_DOUBLE);
     put_number(file.id, "cycle", static_cast<long long>(c.cycle), H5T_NATIVE_LLONG);
@@ -165,6 +166,7 @@ Checkpoint read_checkpoint(const std::string& path, const std::string& expected_
       c.overrides.push_back(joined.substr(a, b - a));
   }
   c.every_percent = get_number<double>(file.id, "every_percent", H5T_NATIVE_DOUBLE, path);
+  c.every_minutes = get_number<double>(file.id, "every_minutes", H5T_NATIVE_DOUBLE, path);
   c.stage_number = get_number<int>(file.id, "stage_number", H5T_NATIVE_INT, path);
   c.axial_strain = get_number<double>(file.id, "axial_strain", H5T_NATIVE_DOUBLE, path);
   c.cycle = get_number<long long>(file.id, "cycle", H5T_NATIVE_LLONG, path);

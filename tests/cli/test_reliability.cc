@@ -296,6 +296,52 @@ TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
   fs::remove_all(d);
 }
 
+TEST(Reliability, ARunKilledInItsPreparationResumesFromATimedCheckpoint)
+{
+  // --checkpoint-every-minutes writes in any stage: the reduced biaxial test (no breakage)
+  // killed at its first checkpoint, within the first stages, and resumed, writes the curves
+  // of the run that was never interrupted.
+  const fs::path d = temp_dir("resume_timed");
+  const std::vector<std::string> common = {"--set",     "output.plots=false",
+                                           "--set",     "particles.count=60",
+                                           "--set",     "stage[3].max_axial_strain_percent=1",
+                                           "--threads", "1"};
+  std::string args = "run " + kReduced + " --out " + (d / "a").string();
+  for (const std::string& a : common)
+    args += " " + a;
+  const Result whole = run_rubble(args);
+  ASSERT_EQ(whole.status, 0) << whole.output;
+
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    std::vector<std::string> v = {
+        RUBBLE_EXE, "run", kReduced, "--out", (d / "b").string(), "--checkpoint-every-minutes",
+        "0.0005"};
+    v.insert(v.end(), common.begin(), common.end());
+    std::vector<char*> argv;
+    for (std::string& a : v)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(RUBBLE_EXE, argv.data());
+    ::_exit(127);
+  }
+  const fs::path checkpoint = d / "b.checkpoint.h5";
+  for (int k = 0; k < 12000 && !fs::exists(checkpoint); ++k)
+    ::usleep(10000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  const Result resumed = run_rubble("resume " + (d / "b").string());
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(resumed.output.find("from stage 4"), std::string::npos)
+      << "the checkpoint was not in a preparation stage: " << resumed.output;
+  EXPECT_EQ(read(d / "a" / "curves.csv"), read(d / "b" / "curves.csv"));
+  EXPECT_EQ(read(d / "a" / "particles_final.csv"), read(d / "b" / "particles_final.csv"));
+  fs::remove_all(d);
+}
+
 TEST(Reliability, AStageThatMissesItsTargetIsAWarningAndFailsAStrictRun)
 {
   const fs::path d = temp_dir("warnings");

@@ -21,7 +21,8 @@ struct Checkpoint
   std::string scene_path;             ///< as given to `rubble run`
   std::string scene_text;             ///< the scene file's content when the run started
   std::vector<std::string> overrides; ///< --set, in order
-  double every_percent = 0.0;         ///< --checkpoint-every-percent
+  double every_percent = 0.0;         ///< --checkpoint-every-percent (0: none)
+  double every_minutes = 0.0;         ///< --checkpoint-every-minutes (0: none)
   int stage_number = 0;               ///< from 1, the stage in progress
   double axial_strain = 0.0;          ///< 1, of that stage
   std::int64_t cycle = 0;             ///< DEM cycles so far

@@ -1,12 +1,13 @@
 #!/usr/bin/python3
 """The BD/BE matrix at the shipped settings over several seeds: mean and spread per pressure.
 
-Reads the matrix's study.csv of each seed (scripts/study-breakage --set seed=N; seed 1194 is
-the shipped scenes' own, ../study.csv), writes seeds.csv (one row per test, pressure and
+Reads the matrix's study.csv of each seed with a grains_broken column (scripts/study-breakage
+--set seed=N, then add_grains_broken.py; seed 1194 is the shipped scenes' own, ../study.csv),
+writes seeds.csv (one row per test, pressure and
 measure: mean, sample standard deviation, min, max, n) and seeds.png (phi_max, q_peak,
 dilation and grains broken against the confining pressure, each seed a dot, the mean a line).
 
-    docs/studies/breakage/k10000/seeds/seed_scatter.py ../study.csv seed2.csv seed3.csv
+    docs/studies/breakage/k10000/seeds/seed_scatter.py seed1194.csv seed2.csv seed3.csv
 """
 import csv
 import math
@@ -33,6 +34,7 @@ MEASURES = [
     ("final_volumetric_percent", "volumetric strain at the end (%, + contraction)"),
     ("marsal_bg", "Marsal's Bg (%)"),
     ("n_broken", "breakage events"),
+    ("grains_broken", "grains broken"),
 ]
 
 
@@ -53,7 +55,7 @@ def main(paths):
     rows = []
     for p in paths:
         name = os.path.basename(p)
-        seed = name[4:-4] if name.startswith("seed") else "1194"
+        seed = name[4:-4]
         rows += rows_of(os.path.join(HERE, p) if not os.path.isabs(p) else p, seed)
     groups = sorted({(r["group"], r["pressure_mpa"]) for r in rows})
     with open(os.path.join(HERE, "seeds.csv"), "w", newline="") as f:
@@ -69,10 +71,10 @@ def main(paths):
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     panels = [("phi_max_deg", "phi max (deg)"), ("q_peak_mpa", "q peak (MPa)"),
               ("dilation_after_percent", "dilation after the largest contraction (%)"),
-              ("n_broken", "breakage events (BE)")]
+              ("grains_broken", "grains broken of 1194 (BE)")]
     for ax, (m, label) in zip(axes.flat, panels):
         for g, colour in (("BD", "tab:blue"), ("BE", "tab:red")):
-            if m == "n_broken" and g == "BD":
+            if m == "grains_broken" and g == "BD":
                 continue
             ps = sorted({r["pressure_mpa"] for r in rows if r["group"] == g})
             means = []
@@ -96,4 +98,4 @@ def main(paths):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["../study.csv", "seed2.csv", "seed3.csv"])
+    main(sys.argv[1:] or ["seed1194.csv", "seed2.csv", "seed3.csv"])
