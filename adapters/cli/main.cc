@@ -25,6 +25,7 @@
 #include "rubble/simulation.h"
 #include "rubble/state_io.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -359,6 +360,16 @@ int run(const Options& o)
                     "leave dem.engine at \"polygon\", or run without checkpoints",
                     o.checkpoint_percent > 0.0 ? "--checkpoint-every-percent"
                                                : "--checkpoint-every-minutes");
+  rubble::require(!(scene.specimen && (o.checkpoint_percent > 0.0 || o.checkpoint_minutes > 0.0)),
+                  "a specimen scene has no loading stages to checkpoint",
+                  "run it without --checkpoint-every-...", "rubble run");
+  const bool shears =
+      std::any_of(scene.stages.begin(), scene.stages.end(),
+                  [](const auto& st) { return st.type == rubble::StageType::biaxial_shear; });
+  rubble::require(o.checkpoint_percent == 0.0 || shears,
+                  "--checkpoint-every-percent counts in a biaxial shear's axial strain, and the "
+                  "scene has no biaxial_shear stage",
+                  "use --checkpoint-every-minutes M instead", "--checkpoint-every-percent");
   return run_simulation(o, o.scene, file_text(o.scene), scene, nullptr);
 }
 

@@ -293,6 +293,14 @@ TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
   EXPECT_NE(none.output.find("no checkpoint at"), std::string::npos) << none.output;
   const Result bad = run_rubble(args + "0 --checkpoint-every-percent 0");
   EXPECT_EQ(bad.status, 2) << bad.output;
+  const Result specimen = run_rubble("run " + kBrazilian + " --out " + (d / "s").string() +
+                                     " --checkpoint-every-minutes 1");
+  EXPECT_EQ(specimen.status, 2) << specimen.output;
+  EXPECT_NE(specimen.output.find("no loading stages to checkpoint"), std::string::npos);
+  const Result no_shear = run_rubble("run " + kGenerateOnly + " --out " + (d / "g").string() +
+                                     " --checkpoint-every-percent 10");
+  EXPECT_EQ(no_shear.status, 2) << no_shear.output;
+  EXPECT_FALSE(fs::exists(d / "s") || fs::exists(d / "g"));
   fs::remove_all(d);
 }
 
