@@ -26,7 +26,9 @@
 #include "rubble/state_io.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -391,6 +393,30 @@ int resume(Options o)
       rubble::io::read_scene_string(c.scene_text, c.scene_path, c.overrides);
   g_seed = scene.seed;
   g_seed_known = true;
+  // A run killed with SIGKILL could not remove its staging folder, OUT.partial-PID: those of
+  // processes that no longer exist go now (a live one is another run's, and stays).
+  {
+    namespace fs = std::filesystem;
+    const fs::path out_path = fs::absolute(fs::path(o.out)).lexically_normal();
+    const std::string prefix = out_path.filename().string() + ".partial-";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out_path.parent_path(), ec))
+    {
+      const std::string name = e.path().filename().string();
+      if (name.rfind(prefix, 0) != 0 || !e.is_directory())
+        continue;
+      const std::string digits = name.substr(prefix.size());
+      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+        continue;
+      const long pid = std::strtol(digits.c_str(), nullptr, 10);
+      if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)
+      {
+        fs::remove_all(e.path(), ec);
+        std::fprintf(stderr, "rubble: removed %s, the staging folder of the killed run\n",
+                     e.path().c_str());
+      }
+    }
+  }
   std::fprintf(stderr, "rubble: resuming %s from stage %d at %.3g %% axial strain (cycle %lld)\n",
                c.scene_path.c_str(), c.stage_number, 100.0 * c.axial_strain,
                static_cast<long long>(c.cycle));

@@ -283,6 +283,9 @@ TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
   const Result resumed = run_rubble("resume " + (d / "b").string() + " --threads 2");
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
+  // The killed run's staging folder is gone too: only a, b and nothing beside them.
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_TRUE(e.path().filename() == "a" || e.path().filename() == "b") << e.path();
   EXPECT_EQ(read(d / "a" / "curves.csv"), read(d / "b" / "curves.csv"));
   EXPECT_EQ(read(d / "a" / "particles_final.csv"), read(d / "b" / "particles_final.csv"));
   EXPECT_FALSE(fs::exists(checkpoint));
