@@ -34,9 +34,9 @@ namespace state_detail
 /// A type written as its bytes: arithmetic types, enums, Eigen's fixed-size matrices of
 /// doubles and particle ids (contiguous, no padding).
 template <class T>
-inline constexpr bool is_raw = std::is_arithmetic_v<T> || std::is_enum_v<T> ||
-                               std::is_same_v<T, Vec2> || std::is_same_v<T, Mat2> ||
-                               std::is_same_v<T, ParticleId>;
+inline constexpr bool is_raw =
+    std::is_arithmetic_v<T> || std::is_enum_v<T> || std::is_same_v<T, Vec2> ||
+    std::is_same_v<T, Mat2> || std::is_same_v<T, ParticleId>;
 } // namespace state_detail
 
 class StateWriter
