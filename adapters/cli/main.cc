@@ -110,6 +110,17 @@ Options parse(int argc, char** argv)
         throw Error(flag + " needs a value", "write " + flag + " VALUE", "rubble " + o.command);
       return args[++i];
     };
+    // A checkpoint interval: a number in (0, max].
+    auto interval = [&](const std::string& flag, double max, const char* range, const char* hint)
+    {
+      const std::string v = value(flag);
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end != '\0' || !(x > 0.0 && x <= max))
+        throw Error(flag + " must be a number " + range + ", not '" + v + "'", hint,
+                    "rubble " + o.command);
+      return x;
+    };
     if (a == "--set")
       o.overrides.push_back(value("--set"));
     else if (a.rfind("--set=", 0) == 0)
@@ -131,27 +142,13 @@ Options parse(int argc, char** argv)
       o.threads = static_cast<int>(n);
     }
     else if (a == "--checkpoint-every-percent")
-    {
-      const std::string v = value(a);
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(x > 0.0 && x <= 100.0))
-        throw Error("--checkpoint-every-percent must be a number in (0, 100], not '" + v + "'",
-                    "write --checkpoint-every-percent 10 for a checkpoint every 10 % of the shear",
-                    "rubble " + o.command);
-      o.checkpoint_percent = x;
-    }
+      o.checkpoint_percent = interval(a, 100.0, "in (0, 100]",
+                                      "write --checkpoint-every-percent 10 for a checkpoint every "
+                                      "10 % of the shear");
     else if (a == "--checkpoint-every-minutes")
-    {
-      const std::string v = value(a);
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(x > 0.0 && x <= 1e6))
-        throw Error("--checkpoint-every-minutes must be a positive number, not '" + v + "'",
-                    "write --checkpoint-every-minutes 30 for a checkpoint every half hour",
-                    "rubble " + o.command);
-      o.checkpoint_minutes = x;
-    }
+      o.checkpoint_minutes = interval(a, 1e6, "above 0",
+                                      "write --checkpoint-every-minutes 30 for a checkpoint every "
+                                      "half hour");
     else if (!a.empty() && a[0] == '-')
       throw Error("unknown option '" + a + "'", "see `rubble help`", "rubble " + o.command);
     else if (o.command == "help" && o.topic.empty())

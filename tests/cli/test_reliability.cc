@@ -237,6 +237,32 @@ TEST(Reliability, SigintAndSigtermLeaveNoPartialFolder)
   fs::remove_all(d);
 }
 
+namespace
+{
+/// Runs rubble with `args`, waits (up to 120 s) for `checkpoint` to appear, and kills the run
+/// with SIGKILL at once; true if it was killed (not ended by itself).
+bool killed_after_checkpoint(std::vector<std::string> args, const fs::path& checkpoint)
+{
+  const pid_t pid = ::fork();
+  if (pid == 0)
+  {
+    args.insert(args.begin(), RUBBLE_EXE);
+    std::vector<char*> argv;
+    for (std::string& a : args)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(RUBBLE_EXE, argv.data());
+    ::_exit(127);
+  }
+  for (int k = 0; k < 12000 && !fs::exists(checkpoint); ++k)
+    ::usleep(10000);
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFSIGNALED(status);
+}
+} // namespace
+
 TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
 {
   // The reduced BE scene to 1.5 % with a checkpoint every 30 % of the shear: run once
@@ -258,25 +284,10 @@ TEST(Reliability, AKilledRunResumesFromItsCheckpointToTheSameResults)
   ASSERT_EQ(whole.status, 0) << whole.output;
   EXPECT_FALSE(fs::exists(d / "a.checkpoint.h5"));
 
-  const pid_t pid = ::fork();
-  if (pid == 0)
-  {
-    std::vector<std::string> v = {RUBBLE_EXE, "run", scene, "--out", (d / "b").string()};
-    v.insert(v.end(), common.begin(), common.end());
-    std::vector<char*> argv;
-    for (std::string& a : v)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(RUBBLE_EXE, argv.data());
-    ::_exit(127);
-  }
+  std::vector<std::string> b = {"run", scene, "--out", (d / "b").string()};
+  b.insert(b.end(), common.begin(), common.end());
   const fs::path checkpoint = d / "b.checkpoint.h5";
-  for (int k = 0; k < 12000 && !fs::exists(checkpoint); ++k) // up to 120 s
-    ::usleep(10000);
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  ASSERT_TRUE(killed_after_checkpoint(b, checkpoint)) << "the run ended before it could be killed";
   ASSERT_TRUE(fs::exists(checkpoint));
   EXPECT_FALSE(fs::exists(d / "b"));
 
@@ -323,27 +334,11 @@ TEST(Reliability, ARunKilledInItsPreparationResumesFromATimedCheckpoint)
   const Result whole = run_rubble(args);
   ASSERT_EQ(whole.status, 0) << whole.output;
 
-  const pid_t pid = ::fork();
-  if (pid == 0)
-  {
-    std::vector<std::string> v = {
-        RUBBLE_EXE, "run", kReduced, "--out", (d / "b").string(), "--checkpoint-every-minutes",
-        "0.0005"};
-    v.insert(v.end(), common.begin(), common.end());
-    std::vector<char*> argv;
-    for (std::string& a : v)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(RUBBLE_EXE, argv.data());
-    ::_exit(127);
-  }
-  const fs::path checkpoint = d / "b.checkpoint.h5";
-  for (int k = 0; k < 12000 && !fs::exists(checkpoint); ++k)
-    ::usleep(10000);
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  std::vector<std::string> b = {
+      "run", kReduced, "--out", (d / "b").string(), "--checkpoint-every-minutes", "0.0005"};
+  b.insert(b.end(), common.begin(), common.end());
+  ASSERT_TRUE(killed_after_checkpoint(b, d / "b.checkpoint.h5"))
+      << "the run ended before it could be killed";
   const Result resumed = run_rubble("resume " + (d / "b").string());
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_EQ(resumed.output.find("from stage 4"), std::string::npos)
