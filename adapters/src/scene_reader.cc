@@ -839,9 +839,16 @@ void read_stage(Reader& r, StageDef& s, int index)
          "with lowered friction, is the standard way to set the void ratio");
   r.only_for({"relax", "hydrostatic"}, type);
   r.real("unbalanced_force_ratio", s.unbalanced_force_ratio, kOne, positive(),
-         "static when the mean unbalanced force over the mean contact force is below this");
+         "static when the mean unbalanced force over the mean contact force is below this "
+         "(a hydrostatic stage reads it only with area_rate_inertial_number = 0)");
   r.only_for({"hydrostatic"}, type);
   r.real("pressure_mpa", s.pressure, kMPa, positive(), "hydrostatic pressure to reach");
+  r.real("area_rate_inertial_number", s.area_rate_inertial_number, kOne, closed(0.0, 1.0),
+         "the stage ends when the stress is within stress_tolerance and the area is constant "
+         "(the paper's protocol): |d ln A/dt| d sqrt(rho/p), over 10 inertial times d "
+         "sqrt(rho/p) after the stress first came within tolerance, is below this (d the "
+         "grains' mean equivalent diameter); 0: it ends on a static state instead "
+         "(unbalanced_force_ratio)");
   r.only_for({"hydrostatic", "biaxial_shear"}, type);
   r.real("stress_tolerance", s.stress_tolerance, kOne, positive(),
          "relative tolerance of the stress servo");
@@ -1325,6 +1332,18 @@ void check_scene(const Context& ctx, const SceneDef& s)
     throw Error("the scene has loading stages but no boundary to apply them",
                 "add [boundary] with type = \"rubber_ring\" or \"servo_walls\"",
                 ctx.location_of("stage[0].type"));
+  for (std::size_t i = 0; i < s.stages.size(); ++i)
+  {
+    const std::string stage = "stage[" + std::to_string(i) + "].";
+    if (s.stages[i].type == StageType::hydrostatic && s.stages[i].area_rate_inertial_number > 0.0 &&
+        ctx.locations.count(stage + "unbalanced_force_ratio"))
+      throw Error("stage " + std::to_string(i + 1) +
+                      " is hydrostatic and ends when its area is constant; its "
+                      "unbalanced_force_ratio would not be used",
+                  "remove unbalanced_force_ratio, or add area_rate_inertial_number = 0 to end "
+                  "the stage on a static state instead",
+                  ctx.location_of(stage + "unbalanced_force_ratio"));
+  }
   for (std::size_t i = 0; i < s.stages.size(); ++i)
     if (s.stages[i].friction >= 0.0 && !s.effects.friction)
       throw Error("stage " + std::to_string(i + 1) +

@@ -59,7 +59,8 @@ StageRunner::StageRunner(DemEngine& engine, const SceneDef& scene) : engine_(eng
   mean_diameter_ = n > 0 ? sum / n : 0.0;
 }
 
-StageSample StageRunner::measure(int stage, const Vec2& log_stretch, BoundaryState& b) const
+StageSample StageRunner::measure(int stage, const Vec2& log_stretch, double area0,
+                                 BoundaryState& b) const
 {
   b = engine_.boundary_state();
   const AssemblyStress s = engine_.assembly_stress();
@@ -68,12 +69,19 @@ StageSample StageRunner::measure(int stage, const Vec2& log_stretch, BoundarySta
   x.stage = stage;
   x.cycle = d.cycles;
   x.time = time_; // summed step by step: the time step shrinks as fragments appear
-  // Strains from the boundary's own motion: it moves with the velocity gradient, so
-  // H / H0 = exp(integral of L_yy dt) and A / A0 = exp(integral of tr L dt). The same
-  // quantities measured on the boundary polygon jump when the ring's membership changes
-  // (a grain leaving the top of the ring shortens it at once).
+  // The axial strain from the boundary's own motion: it moves with the velocity gradient,
+  // so H / H0 = exp(integral of L_yy dt), the imposed strain (as a platen's displacement).
+  // The height of the boundary polygon jumps when the ring's membership changes (a grain
+  // leaving the top of the ring shortens it at once).
   x.axial_strain = -std::expm1(log_stretch.y());
-  x.volumetric_strain = -std::expm1(log_stretch.x() + log_stretch.y());
+  // The volumetric strain from the boundary polygon's area, the sample's own: the ring's
+  // grains do not follow the velocity field exactly (the compliant ring's are held by
+  // springs, and grains pushed out between them join it where they are), so the area the
+  // field integrates, A0 exp(integral of tr L dt), drifts from the sample's (measured on
+  // BD 2 MPa: by 0.3-0.8 % of the area over 18 % of shear, towards contraction). Unlike the
+  // height, the area barely jumps when the membership changes: a grain leaves the ring when
+  // it has moved inside the chord of its neighbours.
+  x.volumetric_strain = area0 > 0.0 ? 1.0 - b.area / area0 : 0.0;
   x.sigma_1 = s.tensor(1, 1);
   x.sigma_2 = s.tensor(0, 0);
   x.deviatoric = x.sigma_1 - x.sigma_2;
@@ -122,7 +130,8 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
 
   // log_stretch: the integral of (L_xx, L_yy) dt over the stage; boundary: as measured with
   // the last sample.
-  l.x = measure(index, l.log_stretch, l.boundary);
+  l.area0 = start.area;
+  l.x = measure(index, l.log_stretch, l.area0, l.boundary);
   samples.push_back(l.x);
   if (on_sample)
     on_sample(l.x);
@@ -224,7 +233,7 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
       r.rounds.push_back(log);
       l.watch = kKineticWatchChecks;
     }
-    x = measure(l.index, l.log_stretch, l.boundary);
+    x = measure(l.index, l.log_stretch, l.area0, l.boundary);
     if (l.watch > 0)
     {
       --l.watch;
@@ -254,7 +263,35 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
       const double err =
           std::max(std::abs(x.sigma_1 - st.pressure), std::abs(x.sigma_2 - st.pressure)) /
           st.pressure;
-      done = err < st.stress_tolerance && x.unbalanced < st.unbalanced_force_ratio;
+      const bool within = err < st.stress_tolerance;
+      if (st.area_rate_inertial_number <= 0.0)
+      {
+        done = within && x.unbalanced < st.unbalanced_force_ratio;
+      }
+      else
+      {
+        // The area's rate over windows of kConstantAreaWindow inertial times, the first one
+        // starting when the stress first came within tolerance (the loading before it
+        // changes the area by design).
+        const double inertial_time = mean_diameter_ * std::sqrt(density / st.pressure);
+        const double window = kConstantAreaWindow * inertial_time;
+        if (l.area_window_time < 0.0)
+        {
+          if (within)
+          {
+            l.area_window_time = x.time;
+            l.area_window_strain = x.volumetric_strain;
+          }
+        }
+        else if (x.time - l.area_window_time >= window * (1.0 - kRoundTimeSlack))
+        {
+          const double rate = std::log((1.0 - x.volumetric_strain) / (1.0 - l.area_window_strain)) /
+                              (x.time - l.area_window_time);
+          done = within && std::abs(rate) * inertial_time < st.area_rate_inertial_number;
+          l.area_window_time = x.time;
+          l.area_window_strain = x.volumetric_strain;
+        }
+      }
       fraction = std::clamp(1.0 - err, 0.0, 1.0);
       break;
     }
@@ -292,7 +329,7 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
 namespace
 {
 /// The layout of StageRunner's state; a change of what save_state() writes changes it.
-constexpr std::string_view kRunnerStateTag = "stage runner state 1";
+constexpr std::string_view kRunnerStateTag = "stage runner state 2";
 } // namespace
 
 template <class Io, class L>
@@ -304,6 +341,7 @@ void StageRunner::loop_fields(Io&& io, L& l)
   io(l.e0);
   io(l.own_friction);
   io(l.log_stretch);
+  io(l.area0);
   state_fields::boundary_fields(io, l.boundary);
   state_fields::sample_fields(io, l.x);
   for (auto* v : {&l.servo_x, &l.servo_y})
@@ -316,6 +354,8 @@ void StageRunner::loop_fields(Io&& io, L& l)
   io(l.breakage);
   io(l.since_round);
   io(l.watch);
+  io(l.area_window_time);
+  io(l.area_window_strain);
 }
 
 void StageRunner::save_state(StateWriter& out) const

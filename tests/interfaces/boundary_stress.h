@@ -48,6 +48,9 @@ inline SceneDef small_sample_scene(BoundaryType boundary, double pressure)
   hydrostatic.type = StageType::hydrostatic;
   hydrostatic.pressure = pressure;
   hydrostatic.max_cycles = 40000;
+  // The stress tests compare the boundary's stress with the contacts' in equilibrium: the
+  // stage ends on a static state (the unbalanced-force ratio), not on a constant area.
+  hydrostatic.area_rate_inertial_number = 0.0;
   scene.stages = {compaction, hydrostatic};
   return scene;
 }

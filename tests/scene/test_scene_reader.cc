@@ -426,6 +426,23 @@ TEST(SceneErrors, KeyThatDoesNotApplyToTheStageType)
   EXPECT_NE(e.problem().find("hydrostatic"), std::string::npos);
 }
 
+TEST(SceneErrors, AHydrostaticStageEndsOneWay)
+{
+  // A hydrostatic stage ends when its area is constant, or (area_rate_inertial_number = 0)
+  // on a static state: an unbalanced_force_ratio that would not be read is refused, where it
+  // is written.
+  const Error e = error_of(kStaged + "unbalanced_force_ratio = 1e-4\n");
+  EXPECT_EQ(e.where(), "s.toml:8:26");
+  EXPECT_NE(e.problem().find("area is constant"), std::string::npos) << e.problem();
+  EXPECT_NE(e.hint().find("area_rate_inertial_number = 0"), std::string::npos) << e.hint();
+  const SceneDef still = read_scene_string(
+      kStaged + "unbalanced_force_ratio = 1e-4\narea_rate_inertial_number = 0\n", "s.toml");
+  EXPECT_EQ(still.stages[1].area_rate_inertial_number, 0.0);
+  EXPECT_EQ(still.stages[1].unbalanced_force_ratio, 1e-4);
+  const SceneDef area = read_scene_string(kStaged + "area_rate_inertial_number = 2e-5\n", "s.toml");
+  EXPECT_EQ(area.stages[1].area_rate_inertial_number, 2e-5);
+}
+
 TEST(SceneErrors, MissingRequiredKey)
 {
   const Error e = error_of("[boundary]\ntype = \"rubber_ring\"\n[[stage]]\nname = \"a\"\n");

@@ -95,12 +95,20 @@ struct StageDef
   double target_void_ratio = 0.3;    ///< 1 (isotropic_compaction)
   /// Friction coefficient during the stage (all stages), restored after it; < 0: the scene's.
   double friction = -1.0;
-  double unbalanced_force_ratio = 1e-3; ///< 1, static when below (relax, hydrostatic)
-  double pressure = 1.0e6;              ///< Pa (hydrostatic)
-  double stress_tolerance = 0.01;       ///< 1, relative (hydrostatic, biaxial_shear)
-  double confining_pressure = 1.0e6;    ///< Pa (biaxial_shear)
-  double axial_strain_rate = 0.01;      ///< 1/s (biaxial_shear)
-  double max_axial_strain = 0.18;       ///< 1 (biaxial_shear)
+  /// 1, static when below (relax; hydrostatic with area_rate_inertial_number = 0)
+  double unbalanced_force_ratio = 1e-3;
+  double pressure = 1.0e6; ///< Pa (hydrostatic)
+  /// 1 (hydrostatic): the stage ends when the stress is within stress_tolerance and the area
+  /// is constant (the paper's protocol, §4): its rate in inertial-number form,
+  /// |d ln A / dt| d sqrt(rho / p) (d the grains' mean equivalent diameter, rho the density,
+  /// p the pressure), over a window of kConstantAreaWindow inertial times d sqrt(rho / p)
+  /// after the stress first came within tolerance, is below this. 0: the stage ends on a
+  /// static state instead (unbalanced_force_ratio).
+  double area_rate_inertial_number = 5e-5;
+  double stress_tolerance = 0.01;    ///< 1, relative (hydrostatic, biaxial_shear)
+  double confining_pressure = 1.0e6; ///< Pa (biaxial_shear)
+  double axial_strain_rate = 0.01;   ///< 1/s (biaxial_shear)
+  double max_axial_strain = 0.18;    ///< 1 (biaxial_shear)
 };
 
 /// The DEM engine and its numerical parameters (Table 2).

@@ -9,8 +9,9 @@
 /// the vertical average stress and sigma_2 the horizontal one (the paper's notation), the
 /// deviatoric stress is q = sigma_1 - sigma_2, and the mobilized friction angle is
 /// phi = asin((sigma_1 - sigma_2) / (sigma_1 + sigma_2)). Strains of a stage are those of the
-/// boundary since the start of that stage: axial strain (H0 - H) / H0, volumetric (areal)
-/// strain (A0 - A) / A0, from the boundary's motion (H / H0 = exp(integral of L_yy dt)).
+/// boundary since the start of that stage: axial strain (H0 - H) / H0 from the boundary's
+/// motion (H / H0 = exp(integral of L_yy dt), the imposed strain), volumetric (areal) strain
+/// (A0 - A) / A0 from the area of the boundary polygon (the sample's own).
 ///
 /// Stress control is a proportional-integral servo on the boundary's strain rate (extension
 /// positive), checked every kCheckInterval cycles:
@@ -123,6 +124,12 @@ inline constexpr double kHydrostaticMaxRate = 0.2;
 /// exceeds the axial one (up to about 2x at the peak); a servo capped below that loses the
 /// confining pressure.
 inline constexpr double kLateralRateFactor = 5.0;
+/// The window over which a hydrostatic stage measures its area's rate, in inertial times
+/// d sqrt(rho / p) (1). Reason: a dense assembly at constant pressure creeps by slip events
+/// of about one inertial time each (measured on the BD 2 MPa sample: the area's rate over
+/// 6 inertial times moves between 1.6e-5 and 1.3e-4 in inertial-number form); ten of them
+/// average several events, and at 2 MPa they are about 7,500 cycles, 2.5 % of the stage.
+inline constexpr double kConstantAreaWindow = 10.0;
 /// DEM cycles between two checks of a stage's target and two samples of the curves.
 inline constexpr int kCheckInterval = 25;
 /// Samples after a breakage round over which its kinetic-energy spike is watched (1).
@@ -168,7 +175,9 @@ public:
 
 private:
   /// The sample now; `boundary` receives the boundary state it was measured on.
-  StageSample measure(int stage, const Vec2& log_stretch, BoundaryState& boundary) const;
+  /// @param area0 m^2, the boundary's area at the start of the stage
+  StageSample measure(int stage, const Vec2& log_stretch, double area0,
+                      BoundaryState& boundary) const;
 
   /// A proportional-integral servo on one stress (stage_runner.cc).
   struct Servo
@@ -186,6 +195,7 @@ private:
     double e0 = 0.0;
     bool own_friction = false;
     Vec2 log_stretch{0.0, 0.0};
+    double area0 = 0.0; ///< m^2, the boundary's area when the stage began
     BoundaryState boundary;
     StageSample x;
     Servo servo_x, servo_y;
@@ -193,6 +203,10 @@ private:
     bool breakage = false;
     double since_round = 0.0;
     int watch = 0;
+    /// Hydrostatic: the simulated time (s) and volumetric strain at the start of the area
+    /// rate's window; a negative time: the stress has not yet been within tolerance.
+    double area_window_time = -1.0;
+    double area_window_strain = 0.0;
   };
   StageReport loop(Loop& l, std::vector<StageSample>& samples, const Progress& progress,
                    const std::function<void(const StageSample&)>& on_sample,
