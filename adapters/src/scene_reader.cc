@@ -845,10 +845,10 @@ void read_stage(Reader& r, StageDef& s, int index)
   r.real("pressure_mpa", s.pressure, kMPa, positive(), "hydrostatic pressure to reach");
   r.real("area_rate_inertial_number", s.area_rate_inertial_number, kOne, closed(0.0, 1.0),
          "the stage ends when the stress is within stress_tolerance and the area is constant "
-         "(the paper's protocol): |d ln A/dt| d sqrt(rho/p), over 10 inertial times d "
-         "sqrt(rho/p) after the stress first came within tolerance, is below this (d the "
-         "grains' mean equivalent diameter); 0: it ends on a static state instead "
-         "(unbalanced_force_ratio)");
+         "(the paper's protocol): the magnitude of the area's relative rate times d sqrt(rho/p) "
+         "(d the grains' mean equivalent diameter), over 10 inertial times d sqrt(rho/p) after "
+         "the stress first came within tolerance, is below this; 0: it ends on a static state "
+         "instead (unbalanced_force_ratio)");
   r.only_for({"hydrostatic", "biaxial_shear"}, type);
   r.real("stress_tolerance", s.stress_tolerance, kOne, positive(),
          "relative tolerance of the stress servo");
