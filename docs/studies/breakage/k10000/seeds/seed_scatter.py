@@ -7,7 +7,9 @@ writes seeds.csv (one row per test, pressure and
 measure: mean, sample standard deviation, min, max, n) and seeds.png (phi_max, q_peak,
 dilation and grains broken against the confining pressure, each seed a dot, the mean a line).
 
-    docs/studies/breakage/k10000/seeds/seed_scatter.py seed1194.csv seed2.csv seed3.csv
+    docs/studies/breakage/k10000/seeds/seed_scatter.py [--out DIR] seed1194.csv seed2.csv ...
+
+DIR (default: this folder) receives seeds.csv and seeds.png; relative inputs are read from it.
 """
 import csv
 import math
@@ -51,14 +53,14 @@ def rows_of(path, seed):
     return out
 
 
-def main(paths):
+def main(paths, out=HERE):
     rows = []
     for p in paths:
         name = os.path.basename(p)
         seed = name[4:-4]
-        rows += rows_of(os.path.join(HERE, p) if not os.path.isabs(p) else p, seed)
+        rows += rows_of(os.path.join(out, p) if not os.path.isabs(p) else p, seed)
     groups = sorted({(r["group"], r["pressure_mpa"]) for r in rows})
-    with open(os.path.join(HERE, "seeds.csv"), "w", newline="") as f:
+    with open(os.path.join(out, "seeds.csv"), "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["group", "pressure_mpa", "measure", "mean", "sd", "min", "max", "n", "seeds"])
         for g, p in groups:
@@ -94,8 +96,12 @@ def main(paths):
     n_seeds = len(paths)
     fig.suptitle(f"BD and BE at the shipped settings, {n_seeds} seeds of 1194 grains (dots: seeds)")
     fig.tight_layout()
-    fig.savefig(os.path.join(HERE, "seeds.png"), dpi=110)
+    fig.savefig(os.path.join(out, "seeds.png"), dpi=110)
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:] or ["seed1194.csv", "seed2.csv", "seed3.csv"])
+    args = sys.argv[1:]
+    out = HERE
+    if args[:1] == ["--out"]:
+        out, args = os.path.abspath(args[1]), args[2:]
+    main(args or ["seed1194.csv", "seed2.csv", "seed3.csv"], out)
