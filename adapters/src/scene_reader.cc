@@ -849,6 +849,9 @@ void read_stage(Reader& r, StageDef& s, int index)
          "(d the grains' mean equivalent diameter), over 10 inertial times d sqrt(rho/p) after "
          "the stress first came within tolerance, is below this; 0: it ends on a static state "
          "instead (unbalanced_force_ratio)");
+  r.real("max_strain_rate_per_s", s.max_strain_rate, kPerSecond, positive(),
+         "the servo's largest boundary strain rate per direction while it loads the sample "
+         "(lower: a slower, more quasi-static loading, at more DEM cycles)");
   r.only_for({"hydrostatic", "biaxial_shear"}, type);
   r.real("stress_tolerance", s.stress_tolerance, kOne, positive(),
          "relative tolerance of the stress servo");

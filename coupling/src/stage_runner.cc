@@ -137,10 +137,10 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
     on_sample(l.x);
   const double confining = st.type == StageType::hydrostatic ? st.pressure : st.confining_pressure;
   const double lateral_max = st.type == StageType::hydrostatic
-                                 ? kHydrostaticMaxRate
+                                 ? st.max_strain_rate
                                  : kLateralRateFactor * st.axial_strain_rate;
   l.servo_x = Servo{confining, lateral_max};
-  l.servo_y = Servo{confining, kHydrostaticMaxRate};
+  l.servo_y = Servo{confining, st.max_strain_rate}; // used by the hydrostatic stage only
   l.dt_check = kCheckInterval * engine_.time_step();
   // Breakage rounds (biaxial shear with a coupler).
   l.breakage = coupler_ && st.type == StageType::biaxial_shear;

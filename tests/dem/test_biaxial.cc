@@ -152,6 +152,43 @@ TEST(ReducedBiaxial, TheHydrostaticStageEndsWhenItsAreaIsConstant)
   check(run_reduced_biaxial(still), 0.0);
 }
 
+TEST(ReducedBiaxial, TheHydrostaticServoKeepsItsStrainRateCap)
+{
+  // max_strain_rate_per_s caps the servo's boundary strain rate per direction. The axial
+  // strain is the imposed one, (H0 - H) / H0 = 1 - exp(integral of L_yy dt), so between two
+  // samples |d ln(1 - axial)| <= cap dt exactly (up to rounding). The loading from the relaxed
+  // state runs at the cap (the check is not vacuous), and a lower cap takes more cycles.
+  const int hydro = 2;
+  const auto fastest = [&](const RunReport& r)
+  {
+    double fastest = 0.0;
+    const StageSample* prev = nullptr;
+    for (const StageSample& x : r.samples)
+    {
+      if (x.stage != hydro)
+        continue;
+      if (prev && x.time > prev->time)
+        fastest = std::max(fastest,
+                           std::abs(std::log1p(-x.axial_strain) - std::log1p(-prev->axial_strain)) /
+                               (x.time - prev->time));
+      prev = &x;
+    }
+    return fastest;
+  };
+  const double cap = 0.05;                    // 1/s, a quarter of the default
+  constexpr double kRoundingTolerance = 1e-9; // relative: sums of cap dt over a window
+  const std::vector<std::string> hydrostatic_only = {"stage[3].max_axial_strain_percent=0.01"};
+  std::vector<std::string> slow = hydrostatic_only;
+  slow.push_back("stage[2].max_strain_rate_per_s=" + std::to_string(cap));
+  const RunReport capped = run_reduced_biaxial(slow);
+  const RunReport standard = run_reduced_biaxial(hydrostatic_only);
+  ASSERT_TRUE(capped.stages[hydro].reached);
+  EXPECT_LE(fastest(capped), cap * (1.0 + kRoundingTolerance));
+  EXPECT_GT(fastest(capped), 0.9 * cap);
+  EXPECT_GT(fastest(standard), 2.0 * cap);
+  EXPECT_GT(capped.stages[hydro].cycles, standard.stages[hydro].cycles);
+}
+
 TEST(ReducedBiaxial, StageByStageGivesTheReportOfOneRun)
 {
   // A script may run the stages one by one and read the assembly in between; what it gets at

@@ -105,6 +105,10 @@ struct StageDef
   /// after the stress first came within tolerance, is below this. 0: the stage ends on a
   /// static state instead (unbalanced_force_ratio).
   double area_rate_inertial_number = 5e-5;
+  /// 1/s (hydrostatic): the servo's largest boundary strain rate, per direction. Reason for
+  /// the default: it keeps the loading's inertial number, at the target pressure, below 1e-3
+  /// at 0.5 MPa for the paper's 35-57 mm grains.
+  double max_strain_rate = 0.2;
   double stress_tolerance = 0.01;    ///< 1, relative (hydrostatic, biaxial_shear)
   double confining_pressure = 1.0e6; ///< Pa (biaxial_shear)
   double axial_strain_rate = 0.01;   ///< 1/s (biaxial_shear)

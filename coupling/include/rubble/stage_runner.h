@@ -20,7 +20,7 @@
 ///   response time T = kServoResponseTransits * sample size / sqrt(C (1 + e_void) / density),
 ///   integral      I <- clamp(I + e dt / (kServoIntegralResponses T^2), -max, max),
 ///   rate          = -clamp(e / T + I, -max_rate, max_rate)   (1/s),
-/// with max_rate kHydrostaticMaxRate (hydrostatic) or kLateralRateFactor times the axial
+/// with max_rate StageDef::max_strain_rate (hydrostatic) or kLateralRateFactor times the axial
 /// strain rate (the horizontal servo of biaxial shear). Tying the servo to the time a wave
 /// needs to cross the sample is what keeps it from oscillating: the boundary's stress answers
 /// at once, the interior's only after a transit.
@@ -116,9 +116,6 @@ inline constexpr double kServoIntegralResponses = 1.0;
 /// The smallest coordination number the stiffness estimate uses (1). Reason: a loose sample
 /// without contacts has no stiffness; the servo then moves at its rate limit anyway.
 inline constexpr double kServoMinCoordination = 1.0;
-/// The largest boundary strain rate of a hydrostatic stage, 1/s. Reason: keeps the inertial
-/// number of the loading below 1e-3 at 0.5 MPa for the paper's 35-57 mm grains.
-inline constexpr double kHydrostaticMaxRate = 0.2;
 /// The horizontal servo of biaxial shear may strain up to this many times faster than the
 /// axial strain rate. Reason: a dense assembly dilates, and its lateral strain rate then
 /// exceeds the axial one (up to about 2x at the peak); a servo capped below that loses the
