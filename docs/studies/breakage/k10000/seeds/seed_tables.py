@@ -13,6 +13,8 @@ import csv
 import os
 import sys
 
+from seed_scatter import rows_of  # one reading of a seed's CSV, with its derived measures
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 # (measure, header, decimals)
@@ -48,20 +50,15 @@ def paired(paths):
              "| dilation after it BE − BD (%) |", "|---|---|---|---|---|---|"]
     for path in paths:
         seed = os.path.basename(path)[4:-4]
-        runs = {}
-        with open(path) as f:
-            for r in csv.DictReader(f):
-                runs[(r["group"], float(r["pressure_mpa"]))] = {k: float(v) for k, v in r.items()
-                                                                if k != "group" and v != ""}
+        runs = {(r["group"], r["pressure_mpa"]): r for r in rows_of(path, seed)}
         for p in sorted({p for _, p in runs}):
             be, bd = runs.get(("BE", p)), runs.get(("BD", p))
             if not (be and bd):
                 continue
-            dil = [x["max_contraction_percent"] - x["final_volumetric_percent"] for x in (be, bd)]
             cells = [f"{be['q_peak_mpa'] / bd['q_peak_mpa']:.3f}",
                      f"{be['phi_max_deg'] - bd['phi_max_deg']:+.1f}",
                      f"{be['max_contraction_percent'] - bd['max_contraction_percent']:+.2f}",
-                     f"{dil[0] - dil[1]:+.2f}"]
+                     f"{be['dilation_after_percent'] - bd['dilation_after_percent']:+.2f}"]
             lines.append(f"| {seed} | {p:g} | " + " | ".join(c.replace("-", "−") for c in cells) + " |")
     return "\n".join(lines) + "\n"
 
