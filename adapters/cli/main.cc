@@ -58,8 +58,9 @@ usage:
 --set overrides any scene key, e.g. --set dem.engine=box2d, --set seed=7,
       --set stage[2].confining_pressure_mpa=2 (arrays count from 0). The value is TOML;
       a bare word is a string.
---threads N: worker threads of the breakage rounds (default: all cores). The results
-      do not depend on it.
+--threads N: worker threads of the breakage rounds and of DEM stepping (default: all
+      cores; stepping falls back to one thread while that is faster, e.g. on busy cores).
+      The results do not depend on it.
 --force: replace a non-empty DIR as a whole (without it, run refuses one). DIR may not be
       /, the working folder or a parent of it, a folder holding the scene or a git repository.
 --checkpoint-every-percent X: during each biaxial shear, write the run's state to

@@ -48,6 +48,22 @@ constexpr double kMaxTimeStepSafety = 0.5;
 /// integration) about as much as 32. The results do not depend on it (set_threads).
 constexpr std::size_t kMinParticlesPerThread = 32;
 
+/// Time steps per timed window of ThreadUse::automatic, and how much faster the other choice
+/// must be to be taken. Reason: a window of 32 steps of a thousand grains takes about 10 ms,
+/// long enough against the clock and the scheduler's time slices, and short enough that a
+/// probe of the slower choice once a second costs about 1 % when the pool is 40x slower
+/// (120 grains, busy cores); the margin keeps two choices within 10 % of each other from
+/// switching back and forth on noise. Steps that rebuild the pair list are not timed (they
+/// are serial, and one in a window would outweigh the difference).
+constexpr int kPoolWindowCycles = 32;
+constexpr double kPoolSwitchRatio = 0.9;
+
+/// s, the steady clock as a number.
+inline double clock_s()
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 /// A pair's remembered separating edge skips its overlap only if its gap exceeds this many
 /// times intersect()'s on-line tolerance (kOnLineTolerance times the larger box diagonal).
 /// Reason: intersect() gives no area for a gap wider than one tolerance; the margin of three
@@ -258,16 +274,59 @@ void PolygonEngine::set_threads(int n)
   pool_.pool.reset();
   threads_ = n;
   scratch_current_ = false;
+  set_thread_use(pool_choice_.use, pool_choice_.probe_period_s); // a fresh choice
   if (n > 1)
     pool_.pool = std::make_unique<WorkerPool>(n);
   scratch_.resize(static_cast<std::size_t>(n));
+}
+
+void PolygonEngine::set_thread_use(ThreadUse use, double probe_period_s)
+{
+  require(probe_period_s >= 0.0, "the threads' probe period must not be negative", "", kWhere);
+  pool_choice_ = PoolChoice{};
+  pool_choice_.use = use;
+  pool_choice_.probe_period_s = probe_period_s;
+}
+
+bool PolygonEngine::on_pool() const
+{
+  return pool_ && pool_choice_.on_pool &&
+         alive_.size() >= kMinParticlesPerThread * static_cast<std::size_t>(threads_);
+}
+
+void PolygonEngine::PoolChoice::after_cycle(double seconds, double now_s)
+{
+  if (phase == 0)
+  {
+    if (now_s < next_probe_s)
+      return;
+    phase = 1;
+  }
+  window_s += seconds;
+  if (++cycles < kPoolWindowCycles)
+    return;
+  if (phase == 1)
+  {
+    current_s = window_s;
+    on_pool = !on_pool; // the probe
+    phase = 2;
+  }
+  else
+  {
+    if (!(window_s < kPoolSwitchRatio * current_s))
+      on_pool = !on_pool; // back
+    phase = 0;
+    next_probe_s = now_s + probe_period_s;
+  }
+  cycles = 0;
+  window_s = 0.0;
 }
 
 template <class Range>
 void PolygonEngine::for_each_part(Range& range)
 {
   const std::size_t n = alive_.size();
-  if (!pool_ || n < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+  if (!on_pool())
     return range(0, static_cast<std::uint32_t>(n), 0);
   auto task = [&](int t)
   {
@@ -487,20 +546,34 @@ void PolygonEngine::step(int n_cycles)
     stress_steps_ = 0;
   }
   refresh_time_step();
+  // ThreadUse::automatic: each step timed (one clock reading per step), the choice revised.
+  const bool timed = pool_ && pool_choice_.use == ThreadUse::automatic &&
+                     alive_.size() >= kMinParticlesPerThread * static_cast<std::size_t>(threads_);
+  double before = timed ? clock_s() : 0.0;
   for (int k = 0; k < n_cycles; ++k)
   {
+    const bool pooled = on_pool();
     update_world_geometry();
     if (boundary_ == BoundaryType::rubber_ring && ++steps_since_ring_ >= kRingRefreshSteps)
       update_ring();
     if (boundary_ == BoundaryType::servo_walls)
       drive_walls();
-    if (pairs_stale_ || moved_beyond_skin())
+    const bool rebuild = pairs_stale_ || moved_beyond_skin();
+    if (rebuild)
       find_candidate_pairs();
     compute_contact_forces();
     stress_accumulator_ += stress_sum();
     ++stress_steps_;
     integrate();
     ++cycles_;
+    cycles_on_pool_ += pooled ? 1 : 0;
+    if (timed)
+    {
+      const double now = clock_s();
+      if (!rebuild)
+        pool_choice_.after_cycle(now - before, now);
+      before = now;
+    }
   }
 }
 
@@ -792,7 +865,7 @@ void PolygonEngine::compute_contact_forces()
   previous_.swap(contacts_);
   contacts_.clear();
   const std::size_t n = pairs_.size();
-  if (!pool_ || alive_.size() < kMinParticlesPerThread * static_cast<std::size_t>(threads_))
+  if (!on_pool())
   {
     contacts_of_range(0, n, contacts_, overlap_, previous_);
     scratch_current_ = false;

@@ -101,6 +101,20 @@ public:
   /// particles and the forces are summed per particle in the order of the sorted pairs.
   void set_threads(int n) override;
   int threads() const { return threads_; }
+  /// How a step uses the threads of set_threads (the results are the same either way).
+  enum class ThreadUse
+  {
+    /// The default: the engine times its steps and every `probe_period_s` of wall time runs a
+    /// window of steps on the other choice (the pool, or one thread), keeping the faster.
+    /// Reason: when other jobs keep the cores busy, a pool's hand-overs wait for a descheduled
+    /// peer, and two threads were measured slower than one (1.5x at 1194 grains, 40x at 120).
+    automatic,
+    always, ///< the pool for every step of enough particles (for benchmarks of the pool)
+  };
+  /// probe_period_s: s of wall time between two comparisons (0: at every window, for tests).
+  void set_thread_use(ThreadUse use, double probe_period_s = 1.0);
+  /// Time steps taken on the pool (the others, on one thread), since construction.
+  std::int64_t cycles_on_pool() const { return cycles_on_pool_; }
   /// Everything a step reads that an earlier step wrote: the particles, the pair list with
   /// its separating edges and Verlet positions, the contacts with their tangential springs,
   /// the boundary. Not the threads (the results do not depend on them).
@@ -247,6 +261,25 @@ private:
   };
   PoolHolder pool_;
   int threads_ = 1;
+  /// Whether a step uses the pool now (ThreadUse::automatic switches it; see PoolChoice).
+  struct PoolChoice
+  {
+    ThreadUse use = ThreadUse::automatic;
+    double probe_period_s = 1.0;
+    bool on_pool = true;
+    /// 0: until the next probe; 1: timing a window on the current choice; 2: on the other.
+    int phase = 1;
+    int cycles = 0;            ///< timed in this window
+    double window_s = 0.0;     ///< s, this window's steps
+    double current_s = 0.0;    ///< s, the window before on the current choice
+    double next_probe_s = 0.0; ///< s (steady clock) when phase 0 ends
+    /// After one timed cycle of `seconds` at clock time `now_s`.
+    void after_cycle(double seconds, double now_s);
+  };
+  PoolChoice pool_choice_;
+  std::int64_t cycles_on_pool_ = 0;
+  /// Whether this step's loops run on the pool: a pool, enough particles, and chosen.
+  bool on_pool() const;
   /// One thread's contacts and overlap workspace, on cache lines of its own: intersect()
   /// writes its Overlap for every candidate pair, and side by side the two threads' writes
   /// would share lines (false sharing; no difference measured on the 2-core machine, whose
