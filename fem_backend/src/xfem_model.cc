@@ -94,20 +94,25 @@ constexpr unsigned kSubTriangleGaussUnstructured = 12;
 /// Quadrature points of one cell in one flat array: per point jxw, x, y, then the scalar
 /// shape values N_k and their real-space gradients (d/dx for all k, then d/dy), k < nk.
 /// One layout for the standard and the cut-cell quadratures; kept flat so that a cached
-/// particle of Q1 cells costs what it did with fixed arrays.
+/// particle of Q1 cells costs what it did with fixed arrays. The standard points' values N_k
+/// are those of the reference cell, the same for every cell: they are kept once per model
+/// (Impl::ref_N), and only a cut cell's sub-cell points carry their own, after the gradients.
+/// Reason: 6 % of a cached 120-cell model.
 struct QView
 {
   const double* p;
   unsigned nk;
+  const double* n; ///< N_k of this point
   double jxw() const { return p[0]; }
   Vec2 x() const { return Vec2(p[1], p[2]); }
-  double N(unsigned k) const { return p[3 + k]; }
-  Vec2 grad(unsigned k) const { return Vec2(p[3 + nk + k], p[3 + 2 * nk + k]); }
+  double N(unsigned k) const { return n[k]; }
+  Vec2 grad(unsigned k) const { return Vec2(p[3 + k], p[3 + nk + k]); }
 };
 
-constexpr unsigned q_stride(unsigned nk)
+/// Doubles per point: jxw, x, y, the gradients, and (`with_values`: sub-cell points) N_k.
+constexpr unsigned q_stride(unsigned nk, bool with_values)
 {
-  return 3 + 3 * nk;
+  return 3 + (with_values ? 3 : 2) * nk;
 }
 
 struct CellCrack
@@ -248,12 +253,17 @@ struct XfemModel::Impl
   unsigned n_vertices = 0;
 
   // --- deal.II objects ---
-  d2::Triangulation<2> tria;
+  // The triangulation and DoF handler are needed only to set a system up (the DoFs of a
+  // changed enrichment, a cut cell's sub-quadrature); a cached model drops them between
+  // analyses (release_setup_objects) and ensure_setup_objects() makes them again from `nodes`
+  // and `cells`, in the same order, so that the DoFs come out the same. Reason: 13 % of a
+  // cached model (the 120-cell grain of bench_xfem), re-made only when a crack grows.
+  std::unique_ptr<d2::Triangulation<2>> tria;
   const SharedElement& element;
   const d2::Mapping<2>& mapping;         // MappingQ(1) or MappingFE(FE_SimplexP(1))
   const d2::FiniteElement<2>& fe_scalar; // FE_Q(degree) or FE_SimplexP(degree)
   const d2::hp::FECollection<2>& fe_collection;
-  d2::DoFHandler<2> dof_handler;
+  std::unique_ptr<d2::DoFHandler<2>> dof_handler;
   const std::array<std::vector<int>, 2>&local_comp, &local_k; // per fe index: component, shape
   d2::AffineConstraints<double> constraints;
   // The assembled matrices live only while the system is set up: once K_cond is factorized
@@ -294,13 +304,16 @@ struct XfemModel::Impl
   // Nodes: the mesh vertices first (their deal.II vertex indices), then for degree 2 one
   // node per edge and (quadrilaterals) one per cell: the support points of fe_scalar.
   std::vector<std::array<unsigned, 4>> cells; // vertices (lexicographic; triangles: 3, ccw)
-  std::vector<std::array<unsigned, kMaxShape>> cell_nodes; // node of each shape function
-  std::vector<d2::DoFHandler<2>::active_cell_iterator> cell_it;
+  std::vector<std::array<unsigned, kMaxShape>> cell_nodes;      // node of each shape function
+  std::vector<d2::DoFHandler<2>::active_cell_iterator> cell_it; // while tria exists
+  std::vector<unsigned char> cell_fe; // active FE index per cell: 1 enriched (setup_system)
+  unsigned n_dofs = 0;                // of the system set up last
   std::vector<Vec2> cell_centroid;
   std::vector<double> cell_area;
   std::vector<double> cell_reach; // largest distance from the centroid to a vertex
   unsigned nq = 0;                // standard quadrature points per cell
   std::vector<double> cell_quad;  // QGauss(degree + 1) / QGaussSimplex(degree + 1), QView layout
+  std::vector<double> ref_N;      // N_k at those points (nq x nk), the same in every cell
   std::vector<std::vector<unsigned>> node_cells;
   struct BoundaryFace
   {
@@ -398,9 +411,10 @@ struct XfemModel::Impl
         cd.vertices[v] = c[v];
       cell_data.push_back(cd);
     }
-    tria.create_triangulation(vertices, cell_data, d2::SubCellData());
-    dof_handler.reinit(tria);
-    const auto& tv = tria.get_vertices();
+    tria = std::make_unique<d2::Triangulation<2>>();
+    tria->create_triangulation(vertices, cell_data, d2::SubCellData());
+    dof_handler = std::make_unique<d2::DoFHandler<2>>(*tria);
+    const auto& tv = tria->get_vertices();
     nodes.clear();
     for (const auto& p : tv)
       nodes.push_back(to_vec(p));
@@ -414,9 +428,9 @@ struct XfemModel::Impl
                            d2::update_quadrature_points);
     const auto& unit_support = fe_scalar.get_unit_support_points();
     // Degree 2: shape function nv + l is the node of line l, nv + n_lines the cell's own.
-    std::vector<unsigned> line_node(tria.n_raw_lines(), UINT32_MAX);
-    const unsigned stride = q_stride(nk);
-    for (const auto& cell : dof_handler.active_cell_iterators())
+    std::vector<unsigned> line_node(tria->n_raw_lines(), UINT32_MAX);
+    const unsigned stride = q_stride(nk, false);
+    for (const auto& cell : dof_handler->active_cell_iterators())
     {
       const unsigned c = static_cast<unsigned>(cell_it.size());
       cell_it.push_back(cell);
@@ -453,10 +467,18 @@ struct XfemModel::Impl
       Vec2 xc(0, 0);
       const std::size_t base = cell_quad.size();
       cell_quad.resize(base + nq * stride);
+      if (ref_N.empty())
+        for (unsigned p = 0; p < nq; ++p)
+          for (unsigned k = 0; k < nk; ++k)
+            ref_N.push_back(fv.shape_value(k, p));
       for (unsigned p = 0; p < nq; ++p)
       {
         double* q = &cell_quad[base + p * stride];
-        store_point(fv, p, q);
+        store_point(fv, p, q, false);
+        for (unsigned k = 0; k < nk; ++k)
+          require(fv.shape_value(k, p) == ref_N[p * nk + k],
+                  "a cell's shape values differ from the reference cell's", "report this",
+                  "XfemModel");
         a += q[0];
         xc += q[0] * Vec2(q[1], q[2]);
       }
@@ -480,6 +502,7 @@ struct XfemModel::Impl
           boundary_faces.push_back({c, nodes[v[i0]], nodes[v[i1]], to_vec(u0), to_vec(u1)});
         }
     }
+    cell_fe.assign(cells.size(), 0);
     node_cells.assign(nodes.size(), {});
     for (unsigned c = 0; c < cells.size(); ++c)
       for (unsigned k = 0; k < nk; ++k)
@@ -543,8 +566,8 @@ struct XfemModel::Impl
     return {nodes[v[0]], nodes[v[1]], nodes[v[3]], nodes[v[2]]};
   }
 
-  /// Quadrature point p of `fv` in the QView layout at q.
-  void store_point(const d2::FEValues<2>& fv, unsigned p, double* q) const
+  /// Quadrature point p of `fv` in the QView layout at q (with its values N_k or without).
+  void store_point(const d2::FEValues<2>& fv, unsigned p, double* q, bool with_values) const
   {
     q[0] = fv.JxW(p);
     q[1] = fv.quadrature_point(p)[0];
@@ -552,10 +575,32 @@ struct XfemModel::Impl
     for (unsigned k = 0; k < nk; ++k)
     {
       const auto g = fv.shape_grad(k, p);
-      q[3 + k] = fv.shape_value(k, p);
-      q[3 + nk + k] = g[0];
-      q[3 + 2 * nk + k] = g[1];
+      q[3 + k] = g[0];
+      q[3 + nk + k] = g[1];
+      if (with_values)
+        q[3 + 2 * nk + k] = fv.shape_value(k, p);
     }
+  }
+
+  /// The points of cell c's quadrature (`use_sub`: its sub-cell points), their count and stride.
+  struct CellPoints
+  {
+    const double* data;
+    std::size_t n;
+    unsigned stride;
+    bool own_values;
+  };
+  CellPoints cell_points(unsigned c, bool use_sub) const
+  {
+    if (use_sub)
+      return {crack_cells[c].quad.data(), crack_cells[c].quad_H.size(), q_stride(nk, true), true};
+    const unsigned stride = q_stride(nk, false);
+    return {&cell_quad[c * nq * stride], nq, stride, false};
+  }
+  QView point(const CellPoints& cp, std::size_t q) const
+  {
+    const double* p = cp.data + q * cp.stride;
+    return QView{p, nk, cp.own_values ? p + 3 + 2 * nk : &ref_N[q * nk]};
   }
 
   /// Real-space shape values and gradients of cell c at reference point u.
@@ -886,15 +931,16 @@ struct XfemModel::Impl
     d2::FEValues<2> fv(mapping, fe_scalar, quadrature,
                        d2::update_values | d2::update_gradients | d2::update_JxW_values |
                            d2::update_quadrature_points);
+    ensure_setup_objects();
     fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell_it[c]));
-    const unsigned stride = q_stride(nk);
+    const unsigned stride = q_stride(nk, true);
     cc.quad.resize(points.size() * stride);
     cc.quad_H = sides;
     cc.area_plus = cc.area_minus = 0.0;
     for (unsigned p = 0; p < points.size(); ++p)
     {
       double* q = &cc.quad[p * stride];
-      store_point(fv, p, q);
+      store_point(fv, p, q, true);
       (sides[p] > 0 ? cc.area_plus : cc.area_minus) += q[0];
     }
   }
@@ -955,16 +1001,14 @@ struct XfemModel::Impl
     S.assign(3 * n, 0.0);
     const CellCrack& cc = crack_cells[c];
     const bool use_sub = cc.state == CellCrack::cut && fe_index == 1;
-    const unsigned stride = q_stride(nk);
-    const std::size_t n_points = use_sub ? cc.quad_H.size() : nq;
-    const double* qdata = use_sub ? cc.quad.data() : &cell_quad[c * nq * stride];
+    const CellPoints cp = cell_points(c, use_sub);
     const auto& comp = local_comp[fe_index];
     const auto& kk = local_k[fe_index];
     std::array<Vec3, kMaxLocalDofs> B;
     std::array<Vec2, kMaxLocalDofs> phi;
-    for (std::size_t q = 0; q < n_points; ++q)
+    for (std::size_t q = 0; q < cp.n; ++q)
     {
-      const QView qp{qdata + q * stride, nk};
+      const QView qp = point(cp, q);
       const int H = use_sub ? cc.quad_H[q] : cc.side;
       for (unsigned i = 0; i < n; ++i)
       {
@@ -992,12 +1036,62 @@ struct XfemModel::Impl
     }
   }
 
+  /// Makes the triangulation, DoF handler and cell iterators again if they were released.
+  void ensure_setup_objects()
+  {
+    if (tria)
+      return;
+    std::vector<d2::Point<2>> vertices;
+    for (unsigned v = 0; v < n_vertices; ++v)
+      vertices.emplace_back(nodes[v].x(), nodes[v].y());
+    std::vector<d2::CellData<2>> cell_data;
+    for (const auto& c : cells)
+    {
+      d2::CellData<2> cd(nv);
+      for (unsigned v = 0; v < nv; ++v)
+        cd.vertices[v] = c[v];
+      cell_data.push_back(cd);
+    }
+    tria = std::make_unique<d2::Triangulation<2>>();
+    tria->create_triangulation(vertices, cell_data, d2::SubCellData());
+    dof_handler = std::make_unique<d2::DoFHandler<2>>(*tria);
+    cell_it.clear();
+    for (const auto& cell : dof_handler->active_cell_iterators())
+    {
+      const unsigned c = static_cast<unsigned>(cell_it.size());
+      for (unsigned k = 0; k < nv; ++k)
+        require(c < cells.size() && cell->vertex_index(k) == cells[c][k],
+                "the triangulation made again differs from the first one", "report this",
+                "XfemModel");
+      cell_it.push_back(cell);
+    }
+  }
+
+  void release_setup_objects()
+  {
+    // The right-hand sides and the solution vector are remade by the next solve (u, the
+    // solution with its constraints distributed, stays: the fields are read from it).
+    d2::Vector<double>().swap(rhs_full);
+    d2::Vector<double>().swap(rhs);
+    Eigen::VectorXd().swap(solution);
+    cell_it.clear();
+    cell_it.shrink_to_fit();
+    dof_handler.reset();
+    tria.reset();
+  }
+
   void setup_system()
   {
+    ensure_setup_objects();
+    cell_fe.assign(cells.size(), 0);
     for (unsigned c = 0; c < cells.size(); ++c)
-      cell_it[c]->set_active_fe_index(cell_enriched(c) ? 1 : 0);
-    dof_handler.distribute_dofs(fe_collection);
-    const unsigned ndofs = static_cast<unsigned>(dof_handler.n_dofs());
+    {
+      cell_fe[c] = cell_enriched(c) ? 1 : 0;
+      cell_it[c]->set_active_fe_index(cell_fe[c]);
+    }
+    dof_handler->distribute_dofs(fe_collection);
+    const unsigned ndofs = static_cast<unsigned>(dof_handler->n_dofs());
+    n_dofs = ndofs;
     cell_dof_offset.assign(cells.size() + 1, 0);
     cell_dofs.clear();
     node_dof.assign(nodes.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX});
@@ -1044,7 +1138,7 @@ struct XfemModel::Impl
     constraints.close();
 
     d2::DynamicSparsityPattern dsp(ndofs, ndofs);
-    d2::DoFTools::make_sparsity_pattern(dof_handler, dsp, constraints, true);
+    d2::DoFTools::make_sparsity_pattern(*dof_handler, dsp, constraints, true);
     sparsity.copy_from(dsp);
     K_full.reinit(sparsity);
     K_cond.reinit(sparsity);
@@ -1192,7 +1286,7 @@ struct XfemModel::Impl
     const Vec2 uref = bf.u0 + s * (bf.u1 - bf.u0);
     const Vec2 x = bf.p0 + s * (bf.p1 - bf.p0);
     const unsigned c = bf.cell;
-    const unsigned f = cell_it[c]->active_fe_index();
+    const unsigned f = cell_fe[c];
     const CellCrack& cc = crack_cells[c];
     const int H =
         cc.state == CellCrack::cut ? (cross(cc.b - cc.a, x - cc.a) >= 0.0 ? 1 : -1) : cc.side;
@@ -1316,6 +1410,12 @@ struct XfemModel::Impl
     if (dirty)
       setup_system();
 
+    if (rhs_full.size() != n_dofs) // released between analyses (release_setup_objects)
+    {
+      rhs_full.reinit(n_dofs);
+      rhs.reinit(n_dofs);
+      solution.resize(n_dofs);
+    }
     rhs_full = 0.0;
     Vec2 F(0, 0);
     double M = 0.0;
@@ -1406,7 +1506,7 @@ struct XfemModel::Impl
       const double cr = cross(cc.b - cc.a, x - cc.a);
       H = std::abs(cr) < kOnBoundaryTolerance * h * (cc.b - cc.a).norm() ? side : (cr > 0 ? 1 : -1);
     }
-    const unsigned f = cell_it[cu]->active_fe_index();
+    const unsigned f = cell_fe[cu];
     Vec2 uu(0, 0);
     Mat2 G = Mat2::Zero(); // du_i/dx_j
     for (unsigned i = cell_dof_offset[cu], li = 0; i < cell_dof_offset[cu + 1]; ++i, ++li)
@@ -1506,19 +1606,17 @@ struct XfemModel::Impl
   template <class F>
   void for_each_qp_stress(unsigned c, F&& f) const
   {
-    const unsigned stride = q_stride(nk);
     const CellCrack& cc = crack_cells[c];
     const unsigned n = cell_dof_offset[c + 1] - cell_dof_offset[c];
     const unsigned fe = n == 4 * nk ? 1 : 0; // (FE,2,FE,2) or (FE,2,Nothing,2)
     const bool use_sub = cc.state == CellCrack::cut && fe == 1;
-    const std::size_t n_points = use_sub ? cc.quad_H.size() : nq;
-    const double* qdata = use_sub ? cc.quad.data() : &cell_quad[c * nq * stride];
+    const CellPoints cp = cell_points(c, use_sub);
     const auto& comp = local_comp[fe];
     const auto& kk = local_k[fe];
     const auto* dofs = &cell_dofs[cell_dof_offset[c]];
-    for (std::size_t q = 0; q < n_points; ++q)
+    for (std::size_t q = 0; q < cp.n; ++q)
     {
-      const QView qp{qdata + q * stride, nk};
+      const QView qp = point(cp, q);
       const int H = use_sub ? cc.quad_H[q] : cc.side;
       Vec3 e = Vec3::Zero(); // strain, engineering shear
       for (unsigned i = 0; i < n; ++i)
@@ -1679,9 +1777,13 @@ std::size_t XfemModel::n_cells() const
 {
   return impl_->cells.size();
 }
+void XfemModel::release_setup_objects()
+{
+  impl_->release_setup_objects();
+}
 std::size_t XfemModel::n_dofs() const
 {
-  return impl_->dof_handler.n_dofs();
+  return impl_->n_dofs;
 }
 const std::vector<Vec2>& XfemModel::nodes() const
 {
@@ -1765,12 +1867,13 @@ std::size_t XfemModel::memory_bytes() const
   // model got there.
   const Impl& m = *impl_;
   auto bytes = [](const auto& v) { return v.size() * sizeof(v[0]); };
-  std::size_t b = sizeof(Impl) + m.tria.memory_consumption() + m.dof_handler.memory_consumption() +
+  std::size_t b = sizeof(Impl) + (m.tria ? m.tria->memory_consumption() : 0) +
+                  (m.dof_handler ? m.dof_handler->memory_consumption() : 0) +
                   m.constraints.memory_consumption() + m.sparsity.memory_consumption() +
                   m.K_full.memory_consumption() + m.K_cond.memory_consumption();
   // The LDL^T factor: values and row indices per non-zero, the column starts, the
   // permutation and the diagonal.
-  const std::size_t n = static_cast<std::size_t>(m.solution.size());
+  const std::size_t n = m.n_dofs;
   const std::size_t nnz_l =
       m.dirty ? 0 : static_cast<std::size_t>(m.ldlt.matrixL().nestedExpression().nonZeros());
   b += nnz_l * (sizeof(double) + sizeof(int)) + n * (3 * sizeof(int) + 2 * sizeof(double));
@@ -1779,11 +1882,11 @@ std::size_t XfemModel::memory_bytes() const
     b += v->size() * sizeof(double);
   for (const auto& e : m.condense_lines)
     b += sizeof(e) + bytes(e.entries);
-  b += bytes(m.nodes) + bytes(m.cells) + bytes(m.cell_nodes) + bytes(m.cell_it) +
+  b += bytes(m.nodes) + bytes(m.cells) + bytes(m.cell_nodes) + bytes(m.cell_it) + bytes(m.cell_fe) +
        bytes(m.cell_centroid) + bytes(m.cell_area) + bytes(m.cell_reach) + bytes(m.cell_quad) +
-       bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) + bytes(m.node_enriched) +
-       bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) + bytes(m.results) +
-       bytes(m.prescribed) + bytes(m.reactions.nodal) + bytes(m.reaction_rows) +
+       bytes(m.ref_N) + bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) +
+       bytes(m.node_enriched) + bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) +
+       bytes(m.results) + bytes(m.prescribed) + bytes(m.reactions.nodal) + bytes(m.reaction_rows) +
        bytes(m.reaction_column) + bytes(m.reaction_value);
   for (const auto& nc : m.node_cells)
     b += sizeof(nc) + bytes(nc);

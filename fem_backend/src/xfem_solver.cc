@@ -152,6 +152,8 @@ struct XfemSolver::Cache
   void release(Slot* s, bool built)
   {
     std::vector<std::unique_ptr<XfemModel>> dropped;
+    if (s->model && budget > 0)
+      s->model->release_setup_objects(); // a budget: keep what re-analysis needs only
     const std::size_t now = s->model ? s->model->memory_bytes() : 0;
     {
       std::lock_guard<std::mutex> lock(lru_mutex);
