@@ -208,9 +208,11 @@ struct CrackDef
   SecondFailure second_failure = SecondFailure::ignore; ///< critical_distance only
   /// MB: memory budget of the per-particle model cache (XfemSolver); 0 = unlimited. Least
   /// recently used models beyond it are dropped and rebuilt on demand (results unchanged).
-  /// Reason for 2048: a model takes ~0.45 MB, so 20,000 grains need ~9 GB uncached, and
-  /// 2 GB keeps a 20,000-grain run under 4 GB in all.
-  int cache_mb = 2048;
+  /// Reason for 3072: measured on 20,000 grains (BE 2 MPa, docs/studies/scaling), the whole
+  /// run peaks at 3.65 GB with it (2.53 GB with 2048, 5.5 GB unlimited), under 4 GB; the
+  /// ~0.2 MB models of 120-cell grains (~0.27 MB on average with cracks) then keep about
+  /// 14,000 of the 17,000 analysed per round, and a round takes 0.57x the time it takes at 2048.
+  int cache_mb = 3072;
 };
 
 struct GravityDef
