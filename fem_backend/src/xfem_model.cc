@@ -400,20 +400,7 @@ struct XfemModel::Impl
     const CellMesh mesh = def.mesh == MeshKind::unstructured
                               ? make_unstructured_mesh(shape, def.target_elements, simplex)
                               : make_structured_mesh(shape, def.target_elements, simplex);
-    std::vector<d2::Point<2>> vertices;
-    for (const Vec2& x : mesh.nodes)
-      vertices.emplace_back(x.x(), x.y());
-    std::vector<d2::CellData<2>> cell_data;
-    for (const auto& c : mesh.cells)
-    {
-      d2::CellData<2> cd(nv);
-      for (unsigned v = 0; v < nv; ++v)
-        cd.vertices[v] = c[v];
-      cell_data.push_back(cd);
-    }
-    tria = std::make_unique<d2::Triangulation<2>>();
-    tria->create_triangulation(vertices, cell_data, d2::SubCellData());
-    dof_handler = std::make_unique<d2::DoFHandler<2>>(*tria);
+    make_setup_objects(mesh.nodes.data(), mesh.nodes.size(), mesh.cells);
     const auto& tv = tria->get_vertices();
     nodes.clear();
     for (const auto& p : tv)
@@ -1036,16 +1023,16 @@ struct XfemModel::Impl
     }
   }
 
-  /// Makes the triangulation, DoF handler and cell iterators again if they were released.
-  void ensure_setup_objects()
+  /// The triangulation of the vertices x[0, n) and the cells (the first nv entries of each
+  /// are its vertex indices, in deal.II's order), and its DoF handler.
+  template <class Cells>
+  void make_setup_objects(const Vec2* x, std::size_t n, const Cells& cell_vertices)
   {
-    if (tria)
-      return;
     std::vector<d2::Point<2>> vertices;
-    for (unsigned v = 0; v < n_vertices; ++v)
-      vertices.emplace_back(nodes[v].x(), nodes[v].y());
+    for (std::size_t v = 0; v < n; ++v)
+      vertices.emplace_back(x[v].x(), x[v].y());
     std::vector<d2::CellData<2>> cell_data;
-    for (const auto& c : cells)
+    for (const auto& c : cell_vertices)
     {
       d2::CellData<2> cd(nv);
       for (unsigned v = 0; v < nv; ++v)
@@ -1055,6 +1042,14 @@ struct XfemModel::Impl
     tria = std::make_unique<d2::Triangulation<2>>();
     tria->create_triangulation(vertices, cell_data, d2::SubCellData());
     dof_handler = std::make_unique<d2::DoFHandler<2>>(*tria);
+  }
+
+  /// Makes the triangulation, DoF handler and cell iterators again if they were released.
+  void ensure_setup_objects()
+  {
+    if (tria)
+      return;
+    make_setup_objects(nodes.data(), n_vertices, cells);
     cell_it.clear();
     for (const auto& cell : dof_handler->active_cell_iterators())
     {
