@@ -531,36 +531,6 @@ TEST(PolygonEngine, OneTwoAndThreeThreadsGiveBitIdenticalTrajectories)
   EXPECT_GT(most_contacts, 250u);
 }
 
-TEST(PolygonEngine, TheAutomaticThreadChoiceSwitchesWithoutChangingTheTrajectory)
-{
-  // ThreadUse::automatic compares a window of steps on the pool against one on a single
-  // thread; with a probe period of 0 it does so at every window, so that the 2,000 steps
-  // switch between the two many times. Switching must not change a bit (the serial and the
-  // pooled loops do the same operations in the same order).
-  auto serial = falling_pile(1), switching = falling_pile(2);
-  switching->set_thread_use(PolygonEngine::ThreadUse::automatic, 0.0);
-  serial->step(2000);
-  for (int chunk = 0; chunk < 20; ++chunk)
-    switching->step(100);
-  // Both choices were used: every probe runs a window on the other one.
-  EXPECT_GT(switching->cycles_on_pool(), 0);
-  EXPECT_LT(switching->cycles_on_pool(), 2000);
-  EXPECT_EQ(serial->cycles_on_pool(), 0);
-  std::vector<ParticleState> a, b;
-  serial->particle_states(a);
-  switching->particle_states(b);
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k)
-  {
-    ASSERT_EQ(a[k].position.x(), b[k].position.x()) << "particle " << k;
-    ASSERT_EQ(a[k].position.y(), b[k].position.y()) << "particle " << k;
-    ASSERT_EQ(a[k].angle, b[k].angle) << "particle " << k;
-    ASSERT_EQ(a[k].velocity.x(), b[k].velocity.x()) << "particle " << k;
-    ASSERT_EQ(a[k].angular_velocity, b[k].angular_velocity) << "particle " << k;
-  }
-  EXPECT_EQ(serial->diagnostics().n_contacts, switching->diagnostics().n_contacts);
-}
-
 TEST(PolygonEngine, ThreadUseAlwaysStepsOnThePool)
 {
   // A pile of 500 grains on two threads, the pool forced: every step on it.
@@ -628,6 +598,26 @@ void expect_same_state(const PolygonEngine& a, const PolygonEngine& b)
   EXPECT_EQ(a.assembly_stress().tensor, b.assembly_stress().tensor);
 }
 } // namespace
+
+TEST(PolygonEngine, TheAutomaticThreadChoiceSwitchesWithoutChangingTheTrajectory)
+{
+  // ThreadUse::automatic compares a window of steps on the pool against one on a single
+  // thread; with a probe period of 0 it does so at every window, so that the 2,000 steps
+  // switch between the two many times. Switching must not change a bit (the serial and the
+  // pooled loops do the same operations in the same order).
+  auto serial = falling_pile(1), switching = falling_pile(2);
+  switching->set_thread_use(PolygonEngine::ThreadUse::automatic, 0.0);
+  for (int chunk = 0; chunk < 20; ++chunk) // the same chunks: the stress averages over one call
+  {
+    serial->step(100);
+    switching->step(100);
+  }
+  // Both choices were used: every probe runs a window on the other one.
+  EXPECT_GT(switching->cycles_on_pool(), 0);
+  EXPECT_LT(switching->cycles_on_pool(), 2000);
+  EXPECT_EQ(serial->cycles_on_pool(), 0);
+  expect_same_state(*serial, *switching); // particles, contacts, stresses to the bit
+}
 
 TEST(PolygonEngine, ARestoredCheckpointContinuesBitForBit)
 {
