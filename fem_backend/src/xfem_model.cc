@@ -130,6 +130,18 @@ struct CellCrack
   double area_plus = 0.0, area_minus = 0.0;
 };
 
+/// The state of every cell of a model without a crack (XfemModel::Impl::crack_cells empty).
+const CellCrack kUncrackedCell{};
+
+/// A contiguous run of unsigned values, for range-for (C++17 has no std::span).
+struct IndexRange
+{
+  const unsigned* first;
+  const unsigned* last;
+  const unsigned* begin() const { return first; }
+  const unsigned* end() const { return last; }
+};
+
 Vec2 to_vec(const d2::Point<2>& p)
 {
   return Vec2(p[0], p[1]);
@@ -312,9 +324,24 @@ struct XfemModel::Impl
   std::vector<double> cell_area;
   std::vector<double> cell_reach; // largest distance from the centroid to a vertex
   unsigned nq = 0;                // standard quadrature points per cell
-  std::vector<double> cell_quad;  // QGauss(degree + 1) / QGaussSimplex(degree + 1), QView layout
-  std::vector<double> ref_N;      // N_k at those points (nq x nk), the same in every cell
-  std::vector<std::vector<unsigned>> node_cells;
+  // QGauss(degree + 1) / QGaussSimplex(degree + 1) in every cell, QView layout (fill_cell_points).
+  // Released between analyses under a budget and made again on first use (standard_points()):
+  // an analysis whose cells all hold by their averages does not read it. Reason: 25 % of a
+  // cached 120-cell model.
+  mutable std::vector<double> cell_quad;
+  std::vector<Vec2> ref_points;    // the reference cell's quadrature points
+  std::vector<double> ref_weights; // and weights
+  std::vector<double> ref_N;       // N_k at those points (nq x nk), the same in every cell
+  std::vector<Vec2> ref_grad;      // reference gradients of N_k there (nq x nk)
+  // The cells around each node, in increasing order: node_cell_list[node_cell_offset[n] ..
+  // node_cell_offset[n + 1]) (one array rather than a vector per node: 5 -> 2.5 kB of a cached
+  // 120-cell model).
+  std::vector<unsigned> node_cell_offset, node_cell_list;
+  IndexRange node_cells(unsigned n) const
+  {
+    const unsigned* b = node_cell_list.data();
+    return {b + node_cell_offset[n], b + node_cell_offset[n + 1]};
+  }
   struct BoundaryFace
   {
     unsigned cell;
@@ -327,7 +354,15 @@ struct XfemModel::Impl
 
   // --- crack state ---
   std::vector<Vec2> path;
+  // Per cell, empty while no cell is touched by a crack (crack_cell() then gives
+  // kUncrackedCell). Reason: most cached models have no crack, and the per-cell states were
+  // 6 % of a cached 120-cell model.
   std::vector<CellCrack> crack_cells;
+  bool crack_set = false; // set_crack() has run
+  const CellCrack& crack_cell(unsigned c) const
+  {
+    return crack_cells.empty() ? kUncrackedCell : crack_cells[c];
+  }
   std::vector<int> node_H;
   std::vector<char> node_enriched;
   int removed = 0;
@@ -349,7 +384,9 @@ struct XfemModel::Impl
   std::vector<unsigned> cell_dof_offset;
   std::vector<d2::types::global_dof_index> cell_dofs;
   std::vector<std::array<unsigned, 4>> node_dof; // per node, 4 components, UINT32_MAX if none
-  std::vector<std::vector<double>> cell_S;       // 3 x n_local, row-major
+  // Per cell, the stress-recovery operator (3 x n_local, row-major), at
+  // cell_S[3 * cell_dof_offset[c]]: one array (no vector per cell).
+  std::vector<double> cell_S;
   std::vector<ElementResult> results;
   Reactions reactions;
 
@@ -410,9 +447,20 @@ struct XfemModel::Impl
     const d2::Quadrature<2> gauss = simplex ? d2::Quadrature<2>(d2::QGaussSimplex<2>(degree + 1))
                                             : d2::Quadrature<2>(d2::QGauss<2>(degree + 1));
     nq = gauss.size();
-    d2::FEValues<2> fv(mapping, fe_scalar, gauss,
-                       d2::update_values | d2::update_gradients | d2::update_JxW_values |
-                           d2::update_quadrature_points);
+    ref_points.clear();
+    ref_weights.clear();
+    ref_N.clear();
+    ref_grad.clear();
+    for (unsigned p = 0; p < nq; ++p)
+    {
+      ref_points.push_back(to_vec(gauss.point(p)));
+      ref_weights.push_back(gauss.weight(p));
+      for (unsigned k = 0; k < nk; ++k)
+      {
+        ref_N.push_back(fe_scalar.shape_value(k, gauss.point(p)));
+        ref_grad.push_back(to_vec(d2::Point<2>(fe_scalar.shape_grad(k, gauss.point(p)))));
+      }
+    }
     const auto& unit_support = fe_scalar.get_unit_support_points();
     // Degree 2: shape function nv + l is the node of line l, nv + n_lines the cell's own.
     std::vector<unsigned> line_node(tria->n_raw_lines(), UINT32_MAX);
@@ -449,23 +497,14 @@ struct XfemModel::Impl
           nodes[cn[k]] = from_unit(c, to_vec(unit_support[k]));
       }
       cell_nodes.push_back(cn);
-      fv.reinit(typename d2::Triangulation<2>::active_cell_iterator(cell));
       double a = 0.0;
       Vec2 xc(0, 0);
       const std::size_t base = cell_quad.size();
       cell_quad.resize(base + nq * stride);
-      if (ref_N.empty())
-        for (unsigned p = 0; p < nq; ++p)
-          for (unsigned k = 0; k < nk; ++k)
-            ref_N.push_back(fv.shape_value(k, p));
+      fill_cell_points(c, &cell_quad[base]);
       for (unsigned p = 0; p < nq; ++p)
       {
-        double* q = &cell_quad[base + p * stride];
-        store_point(fv, p, q, false);
-        for (unsigned k = 0; k < nk; ++k)
-          require(fv.shape_value(k, p) == ref_N[p * nk + k],
-                  "a cell's shape values differ from the reference cell's", "report this",
-                  "XfemModel");
+        const double* q = &cell_quad[base + p * stride];
         a += q[0];
         xc += q[0] * Vec2(q[1], q[2]);
       }
@@ -490,10 +529,19 @@ struct XfemModel::Impl
         }
     }
     cell_fe.assign(cells.size(), 0);
-    node_cells.assign(nodes.size(), {});
+    node_cell_offset.assign(nodes.size() + 1, 0);
     for (unsigned c = 0; c < cells.size(); ++c)
       for (unsigned k = 0; k < nk; ++k)
-        node_cells[cell_nodes[c][k]].push_back(c);
+        ++node_cell_offset[cell_nodes[c][k] + 1];
+    for (std::size_t n = 0; n < nodes.size(); ++n)
+      node_cell_offset[n + 1] += node_cell_offset[n];
+    node_cell_list.resize(node_cell_offset.back());
+    {
+      std::vector<unsigned> fill(node_cell_offset.begin(), node_cell_offset.end() - 1);
+      for (unsigned c = 0; c < cells.size(); ++c)
+        for (unsigned k = 0; k < nk; ++k)
+          node_cell_list[fill[cell_nodes[c][k]]++] = c;
+    }
     centroid /= area;
     for (std::size_t i = 0; i < cell_quad.size(); i += stride)
       polar += cell_quad[i] * (Vec2(cell_quad[i + 1], cell_quad[i + 2]) - centroid).squaredNorm();
@@ -569,6 +617,43 @@ struct XfemModel::Impl
     }
   }
 
+  /// The standard quadrature points of cell c in the QView layout (no values), from the
+  /// cell's map (jacobian(), from_unit()) and the reference cell's gradients: the same
+  /// numbers whenever they are made, so that cell_quad can be dropped and made again.
+  void fill_cell_points(unsigned c, double* q) const
+  {
+    const unsigned stride = q_stride(nk, false);
+    for (unsigned p = 0; p < nq; ++p, q += stride)
+    {
+      const Vec2& u = ref_points[p];
+      const Mat2 J = jacobian(c, u);
+      const Mat2 Jinv_t = J.inverse().transpose();
+      const Vec2 x = from_unit(c, u);
+      q[0] = ref_weights[p] * J.determinant();
+      q[1] = x.x();
+      q[2] = x.y();
+      for (unsigned k = 0; k < nk; ++k)
+      {
+        const Vec2 g = Jinv_t * ref_grad[p * nk + k];
+        q[3 + k] = g.x();
+        q[3 + nk + k] = g.y();
+      }
+    }
+  }
+
+  /// cell_quad, made again if it was released (release_setup_objects).
+  const std::vector<double>& standard_points() const
+  {
+    if (cell_quad.empty())
+    {
+      const unsigned stride = q_stride(nk, false);
+      cell_quad.resize(cells.size() * nq * stride);
+      for (unsigned c = 0; c < cells.size(); ++c)
+        fill_cell_points(c, &cell_quad[c * nq * stride]);
+    }
+    return cell_quad;
+  }
+
   /// The points of cell c's quadrature (`use_sub`: its sub-cell points), their count and stride.
   struct CellPoints
   {
@@ -580,9 +665,9 @@ struct XfemModel::Impl
   CellPoints cell_points(unsigned c, bool use_sub) const
   {
     if (use_sub)
-      return {crack_cells[c].quad.data(), crack_cells[c].quad_H.size(), q_stride(nk, true), true};
+      return {crack_cell(c).quad.data(), crack_cell(c).quad_H.size(), q_stride(nk, true), true};
     const unsigned stride = q_stride(nk, false);
-    return {&cell_quad[c * nq * stride], nq, stride, false};
+    return {&standard_points()[c * nq * stride], nq, stride, false};
   }
   QView point(const CellPoints& cp, std::size_t q) const
   {
@@ -754,7 +839,7 @@ struct XfemModel::Impl
 
   void set_crack(const std::vector<Vec2>& new_path)
   {
-    if (!crack_cells.empty() && new_path == path)
+    if (crack_set && new_path == path)
       return;
     require(new_path.empty() || new_path.size() >= 2,
             "a crack path needs at least two points (or none)", "", "XfemModel::set_crack");
@@ -854,7 +939,7 @@ struct XfemModel::Impl
       if (!candidate[n])
         continue;
       double opposite = 0.0, support = 0.0;
-      for (unsigned c : node_cells[n])
+      for (unsigned c : node_cells(n))
       {
         const CellCrack& cc = crack_cells[c];
         support += cell_area[c];
@@ -872,6 +957,11 @@ struct XfemModel::Impl
       }
       node_enriched[n] = 1;
     }
+    crack_set = true;
+    if (std::all_of(crack_cells.begin(), crack_cells.end(),
+                    [](const CellCrack& cc)
+                    { return cc.state == CellCrack::untouched && cc.side == kUncrackedCell.side; }))
+      std::vector<CellCrack>().swap(crack_cells); // no crack in any cell: crack_cell() says so
     dirty = true;
   }
 
@@ -986,7 +1076,7 @@ struct XfemModel::Impl
     for (auto& f : fb)
       f.reinit(n);
     S.assign(3 * n, 0.0);
-    const CellCrack& cc = crack_cells[c];
+    const CellCrack& cc = crack_cell(c);
     const bool use_sub = cc.state == CellCrack::cut && fe_index == 1;
     const CellPoints cp = cell_points(c, use_sub);
     const auto& comp = local_comp[fe_index];
@@ -1064,11 +1154,15 @@ struct XfemModel::Impl
 
   void release_setup_objects()
   {
-    // The right-hand sides and the solution vector are remade by the next solve (u, the
-    // solution with its constraints distributed, stays: the fields are read from it).
+    // The right-hand sides, the solution and the results of the last solve are remade by the
+    // next solve, which a cached model gets before it is read again (XfemSolver::fields).
     d2::Vector<double>().swap(rhs_full);
     d2::Vector<double>().swap(rhs);
+    d2::Vector<double>().swap(u);
     Eigen::VectorXd().swap(solution);
+    std::vector<ElementResult>().swap(results);
+    reactions = Reactions{};
+    std::vector<double>().swap(cell_quad);
     cell_it.clear();
     cell_it.shrink_to_fit();
     dof_handler.reset();
@@ -1147,11 +1241,14 @@ struct XfemModel::Impl
     d2::FullMatrix<double> Ke;
     std::array<d2::Vector<double>, 3> fb;
     d2::Vector<double> zero;
-    cell_S.assign(cells.size(), {});
+    std::vector<double> S;
+    cell_S.clear();
+    cell_S.reserve(3 * cell_dofs.size());
     for (unsigned c = 0; c < cells.size(); ++c)
     {
       const unsigned f = cell_it[c]->active_fe_index();
-      local_system(c, f, Ke, fb, cell_S[c]);
+      local_system(c, f, Ke, fb, S);
+      cell_S.insert(cell_S.end(), S.begin(), S.end());
       local.assign(cell_dofs.begin() + cell_dof_offset[c],
                    cell_dofs.begin() + cell_dof_offset[c + 1]);
       K_full.add(local, Ke);
@@ -1221,14 +1318,21 @@ struct XfemModel::Impl
         e.entries.emplace_back(static_cast<unsigned>(en.first), en.second);
       condense_lines.push_back(std::move(e));
     }
+    make_results();
+    dirty = false;
+  }
+
+  /// The per-cell results with what does not depend on the loads (the stresses come from
+  /// solve()).
+  void make_results()
+  {
     results.assign(cells.size(), ElementResult{});
     for (unsigned c = 0; c < cells.size(); ++c)
     {
       results[c].centroid = cell_centroid[c];
       results[c].area = cell_area[c];
-      results[c].cut = crack_cells[c].state == CellCrack::cut;
+      results[c].cut = crack_cell(c).state == CellCrack::cut;
     }
-    dirty = false;
   }
 
   // ---------------------------------------------------------------------------------------
@@ -1282,7 +1386,7 @@ struct XfemModel::Impl
     const Vec2 x = bf.p0 + s * (bf.p1 - bf.p0);
     const unsigned c = bf.cell;
     const unsigned f = cell_fe[c];
-    const CellCrack& cc = crack_cells[c];
+    const CellCrack& cc = crack_cell(c);
     const int H =
         cc.state == CellCrack::cut ? (cross(cc.b - cc.a, x - cc.a) >= 0.0 ? 1 : -1) : cc.side;
     const d2::Point<2> up(uref.x(), uref.y());
@@ -1344,7 +1448,7 @@ struct XfemModel::Impl
         const double t0 = (x0 - fa.s0) / (fa.s1 - fa.s0), t1 = (x1 - fa.s0) / (fa.s1 - fa.s0);
         std::array<double, 3> cuts{std::min(t0, t1), std::max(t0, t1), 0.0};
         int n_cuts = 2;
-        const CellCrack& cc = crack_cells[boundary_faces[i].cell];
+        const CellCrack& cc = crack_cell(boundary_faces[i].cell);
         if (cc.state == CellCrack::cut)
         {
           const Vec2 p0 = boundary_faces[i].p0, d = boundary_faces[i].p1 - p0;
@@ -1409,7 +1513,9 @@ struct XfemModel::Impl
     {
       rhs_full.reinit(n_dofs);
       rhs.reinit(n_dofs);
+      u.reinit(n_dofs);
       solution.resize(n_dofs);
+      make_results();
     }
     rhs_full = 0.0;
     Vec2 F(0, 0);
@@ -1437,7 +1543,7 @@ struct XfemModel::Impl
     for (unsigned c = 0; c < cells.size(); ++c)
     {
       const unsigned n = cell_dof_offset[c + 1] - cell_dof_offset[c];
-      const double* S = cell_S[c].data();
+      const double* S = &cell_S[3 * cell_dof_offset[c]];
       Vec3 s = Vec3::Zero();
       for (unsigned i = 0; i < n; ++i)
       {
@@ -1481,10 +1587,10 @@ struct XfemModel::Impl
   {
     int c = find_cell(x);
     // On a crack along cell edges: the cell on the requested side.
-    if (c >= 0 && crack_cells[c].state != CellCrack::cut && path.size() >= 2 &&
+    if (c >= 0 && crack_cell(c).state != CellCrack::cut && path.size() >= 2 &&
         distance_to_path(x) < kOnBoundaryTolerance * h)
       for (unsigned k = 0; k < cells.size(); ++k)
-        if (crack_cells[k].side == side && inside_margin(k, x) > -kOnBoundaryTolerance * h)
+        if (crack_cell(k).side == side && inside_margin(k, x) > -kOnBoundaryTolerance * h)
         {
           c = static_cast<int>(k);
           break;
@@ -1494,7 +1600,7 @@ struct XfemModel::Impl
     std::array<double, kMaxShape> N;
     std::array<Vec2, kMaxShape> dN; // real-space gradients
     shape_at(cu, to_unit(cu, x), N, dN);
-    const CellCrack& cc = crack_cells[cu];
+    const CellCrack& cc = crack_cell(cu);
     int H = cc.side;
     if (cc.state == CellCrack::cut)
     {
@@ -1601,7 +1707,7 @@ struct XfemModel::Impl
   template <class F>
   void for_each_qp_stress(unsigned c, F&& f) const
   {
-    const CellCrack& cc = crack_cells[c];
+    const CellCrack& cc = crack_cell(c);
     const unsigned n = cell_dof_offset[c + 1] - cell_dof_offset[c];
     const unsigned fe = n == 4 * nk ? 1 : 0; // (FE,2,FE,2) or (FE,2,Nothing,2)
     const bool use_sub = cc.state == CellCrack::cut && fe == 1;
@@ -1820,7 +1926,7 @@ std::vector<unsigned> XfemModel::cut_cells() const
 {
   std::vector<unsigned> out;
   for (unsigned c = 0; c < impl_->cells.size(); ++c)
-    if (impl_->crack_cells[c].state == CellCrack::cut)
+    if (impl_->crack_cell(c).state == CellCrack::cut)
       out.push_back(c);
   return out;
 }
@@ -1879,16 +1985,14 @@ std::size_t XfemModel::memory_bytes() const
     b += sizeof(e) + bytes(e.entries);
   b += bytes(m.nodes) + bytes(m.cells) + bytes(m.cell_nodes) + bytes(m.cell_it) + bytes(m.cell_fe) +
        bytes(m.cell_centroid) + bytes(m.cell_area) + bytes(m.cell_reach) + bytes(m.cell_quad) +
-       bytes(m.ref_N) + bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) +
-       bytes(m.node_enriched) + bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) +
-       bytes(m.results) + bytes(m.prescribed) + bytes(m.reactions.nodal) + bytes(m.reaction_rows) +
+       bytes(m.ref_N) + bytes(m.ref_points) + bytes(m.ref_weights) + bytes(m.ref_grad) +
+       bytes(m.boundary_faces) + bytes(m.path) + bytes(m.node_H) + bytes(m.node_enriched) +
+       bytes(m.cell_dof_offset) + bytes(m.cell_dofs) + bytes(m.node_dof) + bytes(m.results) +
+       bytes(m.prescribed) + bytes(m.reactions.nodal) + bytes(m.reaction_rows) +
        bytes(m.reaction_column) + bytes(m.reaction_value);
-  for (const auto& nc : m.node_cells)
-    b += sizeof(nc) + bytes(nc);
+  b += bytes(m.node_cell_offset) + bytes(m.node_cell_list) + bytes(m.cell_S);
   for (const CellCrack& cc : m.crack_cells)
     b += sizeof(cc) + bytes(cc.quad) + bytes(cc.quad_H);
-  for (const auto& S : m.cell_S)
-    b += sizeof(S) + bytes(S);
   return b;
 }
 const std::vector<ElementResult>& XfemModel::elements() const
@@ -1929,7 +2033,7 @@ Eigen::Vector3d XfemModel::average_stress_near(const Vec2& p, double radius) con
   {
     if ((m.cell_centroid[c] - p).squaredNorm() < (m.cell_centroid[nearest] - p).squaredNorm())
       nearest = c;
-    if (m.crack_cells[c].state == CellCrack::cut || (m.cell_centroid[c] - p).norm() > radius)
+    if (m.crack_cell(c).state == CellCrack::cut || (m.cell_centroid[c] - p).norm() > radius)
       continue;
     s += m.cell_area[c] * m.results[c].stress;
     a += m.cell_area[c];
@@ -1945,8 +2049,8 @@ Eigen::Vector3d XfemModel::average_stress_at_tip(const Vec2& tip) const
   double a = 0.0;
   std::vector<char> seen(m.cells.size(), 0);
   for (unsigned n : ring_nodes)
-    for (unsigned c : m.node_cells[n])
-      if (!seen[c] && m.crack_cells[c].state != CellCrack::cut)
+    for (unsigned c : m.node_cells(n))
+      if (!seen[c] && m.crack_cell(c).state != CellCrack::cut)
       {
         seen[c] = 1;
         s += m.cell_area[c] * m.results[c].stress;

@@ -418,9 +418,9 @@ TEST(XfemCache, ABudgetBelowTheRoundKeepsPartOfItCachedAndLetsStaleModelsGo)
   // keeps about C - 1 of them. When part of the particles stops being analysed (they joined
   // the boundary), their models go stale and make room for the ones still analysed.
   CrackDef def;
-  def.cache_mb = 2;
+  def.cache_mb = 1; // about 7 models of 120 cells
   fem::XfemSolver solver(def);
-  const std::size_t budget = std::size_t{2} << 20;
+  const std::size_t budget = std::size_t{1} << 20;
   MaterialDef rock;
   rock.ucs = 150e6;
   constexpr int kParticles = 24;

@@ -152,7 +152,8 @@ struct Reactions
   std::vector<std::pair<unsigned, Vec2>> nodal;
 };
 
-/// One particle's XFEM model. Not thread-safe; one per thread or per particle.
+/// One particle's XFEM model. Not thread-safe, not even for its const members (they remake
+/// data that release_setup_objects() dropped); one per thread or per particle.
 class XfemModel
 {
 public:
@@ -203,8 +204,10 @@ public:
   /// estimate for the cache budget, a function of the model's current state only.
   std::size_t memory_bytes() const;
   /// Drops the deal.II triangulation and DoF handler, which only a new system setup (a changed
-  /// crack or support) needs; that setup makes them again, the same. For a model kept between
-  /// analyses (XfemSolver's cache): 13 % of a 120-cell model.
+  /// crack or support) needs (that setup makes them again, the same), and the results of the
+  /// last solve (elements(), reactions() and the fields are empty or invalid until the next
+  /// solve()). For a model kept between analyses (XfemSolver's cache under a budget): 21 % of
+  /// a 120-cell model.
   void release_setup_objects();
 
   // --- results of the last solve ----------------------------------------------------------
@@ -297,7 +300,9 @@ public:
   /// analyse() plus the details of the last solve.
   XfemAnalysisDetail analyse_detailed(const CrackAnalysisInput& input);
 
-  /// The cached model of `id` (null if none), e.g. for probe points after an analysis.
+  /// The cached model of `id` (null if none). Under a budget (CrackDef::cache_mb > 0) its
+  /// results are released after each analysis (XfemModel::release_setup_objects): read
+  /// fields() for probe points rather than this model's stresses.
   const XfemModel* model(ParticleId id) const;
 
   /// The per-particle cache and its budget (CrackDef::cache_mb).
