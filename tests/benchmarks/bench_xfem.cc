@@ -3,7 +3,10 @@
 //   first analysis:  mesh, DoFs, assembly, factorization, solve, safety factors;
 //   re-analysis:     the same particle under changed loads (cached model, crack unchanged;
 //                    model_kB: what the cached model counts against crack.cache_mb):
-//                    right-hand side, back substitution, element stresses, safety factors.
+//                    right-hand side, back substitution, element stresses, safety factors;
+//   nonlocal stresses: a solve and the critical-distance stress of every cell, with the model
+//                    as built (/0) or released between analyses (/1, as cached under a
+//                    budget: its quadrature data made again).
 //   build/tests/benchmarks/bench_xfem --benchmark_out=bench_xfem.json
 //
 // Accuracy against time (Brazilian/<element>/<mesh>/<support>/<target cells>, the study of
@@ -17,6 +20,7 @@
 //                       under them fail first, at a load that falls with the mesh size);
 //   cells, dofs.
 //   build/tests/benchmarks/bench_xfem --benchmark_filter=Brazilian --benchmark_out=...
+#include "rubble/fem/critical_distance.h"
 #include "rubble/fem/hoek_brown.h"
 #include "rubble/fem/xfem_solver.h"
 
@@ -119,6 +123,29 @@ void BM_XfemModelSolveOnly(benchmark::State& state)
   }
 }
 BENCHMARK(BM_XfemModelSolveOnly)->Unit(benchmark::kMicrosecond);
+
+// The critical-distance stresses of every cell after a solve, the work of an analysis in
+// which some cell's average fails (range 0: the model as built; range 1: released between
+// analyses, as the cache keeps it under a budget, so that the standard quadrature data are
+// made again first: the price of not keeping them).
+void BM_XfemNonlocalStresses(benchmark::State& state)
+{
+  Particle p;
+  XfemModel model(p.shape, p.material, 1.0, CrackDef{});
+  const CrackAnalysisInput in = p.input(1.0);
+  const double radius = averaging_radius(p.material);
+  std::vector<Eigen::Vector3d> out;
+  for (auto _ : state)
+  {
+    if (state.range(0) == 1)
+      model.release_setup_objects();
+    model.solve(in.loads);
+    model.nonlocal_cell_stresses(radius, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["model_kB"] = static_cast<double>(model.memory_bytes()) / 1024.0;
+}
+BENCHMARK(BM_XfemNonlocalStresses)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // --- accuracy against time --------------------------------------------------------------
 

@@ -269,6 +269,53 @@ TEST_P(XfemElements, CachedModelIsReused)
   EXPECT_EQ(first->n_factorizations(), n);
 }
 
+TEST_P(XfemElements, AModelReleasedBetweenSolvesGivesTheSameResultsToTheBit)
+{
+  // The crack-model cache under a budget releases a model's setup objects, quadrature data
+  // and results between analyses (XfemModel::release_setup_objects) and the next solve or
+  // averaging makes them again: the results must be those of a model that kept everything,
+  // bit for bit, before and after a crack changes the system.
+  const double R = 0.02;
+  const ConvexPolygon grain = regular(8, R, 0.2);
+  const std::vector<PointLoad> first{{{R, 0}, {-3e3, 1e3}}, {{-R, 0}, {3e3, -1e3}}};
+  const std::vector<PointLoad> second{{{0, R}, {1e3, -4e3}}, {{0, -R}, {-1e3, 4e3}}};
+  XfemModel kept(grain, rock(), 0.05, def());
+  XfemModel released(grain, rock(), 0.05, def());
+  const double radius = 0.4 * R; // several cells: the averaging reads the quadrature data
+  auto expect_same = [&](const char* when)
+  {
+    SCOPED_TRACE(when);
+    ASSERT_EQ(kept.n_dofs(), released.n_dofs());
+    ASSERT_EQ(kept.elements().size(), released.elements().size());
+    for (std::size_t c = 0; c < kept.elements().size(); ++c)
+      ASSERT_EQ(kept.elements()[c].stress, released.elements()[c].stress) << "cell " << c;
+    std::vector<Eigen::Vector3d> a, b;
+    kept.nonlocal_cell_stresses(radius, a);
+    released.nonlocal_cell_stresses(radius, b);
+    ASSERT_EQ(a, b);
+    EXPECT_EQ(kept.reactions().force, released.reactions().force);
+    EXPECT_EQ(kept.stress_at({0.3 * R, 0.1 * R}), released.stress_at({0.3 * R, 0.1 * R}));
+  };
+  kept.solve(first);
+  released.solve(first);
+  const std::size_t whole = released.memory_bytes();
+  released.release_setup_objects();
+  EXPECT_LT(released.memory_bytes(), whole) << "releasing drops part of the model";
+  kept.solve(second);
+  released.solve(second);
+  expect_same("uncracked, after a release");
+  const std::vector<Vec2> crack{{-0.9 * R, -0.2 * R}, {0.1 * R, 0.05 * R}};
+  released.release_setup_objects();
+  kept.set_crack(crack);
+  released.set_crack(crack);
+  ASSERT_FALSE(released.cut_cells().empty());
+  kept.solve(second);
+  released.solve(second);
+  expect_same("cracked, set up again after a release");
+  EXPECT_EQ(kept.crack_opening_at({-0.4 * R, -0.075 * R}),
+            released.crack_opening_at({-0.4 * R, -0.075 * R}));
+}
+
 // Brazilian tolerances at the default target of 120 cells: the larger of the sx and sy
 // errors measured (cells in brackets), times about 1.5. Point values at the centre: linear
 // triangles have a constant stress per cell, and the centre is a node shared by cells of

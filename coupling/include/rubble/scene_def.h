@@ -208,10 +208,10 @@ struct CrackDef
   SecondFailure second_failure = SecondFailure::ignore; ///< critical_distance only
   /// MB: memory budget of the per-particle model cache (XfemSolver); 0 = unlimited. Least
   /// recently used models beyond it are dropped and rebuilt on demand (results unchanged).
-  /// Reason for 3072: measured on 20,000 grains (BE 2 MPa, docs/studies/scaling), the whole
-  /// run peaks at 3.65 GB with it (2.53 GB with 2048, 5.5 GB unlimited), under 4 GB; the
-  /// ~0.2 MB models of 120-cell grains (~0.27 MB on average with cracks) then keep about
-  /// 14,000 of the 17,000 analysed per round, and a round takes 0.57x the time it takes at 2048.
+  /// Reason for 3072: measured on 20,000 grains (BE 2 MPa to 2 %, docs/studies/scaling), it
+  /// holds every model (~0.13 MB for a 120-cell grain, 19,898 built), so a round takes what it
+  /// takes unlimited, and the run peaks at 3.3 GB, under 4 GB (unlimited: 5.1 GB, the models
+  /// then keep their deal.II objects; 2048: 2.4 GB and 2.3x the time per round).
   int cache_mb = 3072;
 };
 
