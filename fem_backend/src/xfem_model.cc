@@ -601,8 +601,8 @@ struct XfemModel::Impl
     return {nodes[v[0]], nodes[v[1]], nodes[v[3]], nodes[v[2]]};
   }
 
-  /// Quadrature point p of `fv` in the QView layout at q (with its values N_k or without).
-  void store_point(const d2::FEValues<2>& fv, unsigned p, double* q, bool with_values) const
+  /// Sub-cell quadrature point p of `fv` in the QView layout at q, with its values N_k.
+  void store_point(const d2::FEValues<2>& fv, unsigned p, double* q) const
   {
     q[0] = fv.JxW(p);
     q[1] = fv.quadrature_point(p)[0];
@@ -612,8 +612,7 @@ struct XfemModel::Impl
       const auto g = fv.shape_grad(k, p);
       q[3 + k] = g[0];
       q[3 + nk + k] = g[1];
-      if (with_values)
-        q[3 + 2 * nk + k] = fv.shape_value(k, p);
+      q[3 + 2 * nk + k] = fv.shape_value(k, p);
     }
   }
 
@@ -1017,7 +1016,7 @@ struct XfemModel::Impl
     for (unsigned p = 0; p < points.size(); ++p)
     {
       double* q = &cc.quad[p * stride];
-      store_point(fv, p, q, true);
+      store_point(fv, p, q);
       (sides[p] > 0 ? cc.area_plus : cc.area_minus) += q[0];
     }
   }
