@@ -339,6 +339,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
         const ShearSummary sh = summarize_shear(report.samples, static_cast<int>(k));
         constexpr double kDeg = 180.0 / 3.14159265358979323846;
         o["inertial_number"] = st.inertial_number;
+        o["transit_stress_ratio"] = st.transit_stress_ratio;
         o["void_ratio_start"] = sh.void_ratio_start;
         o["peak_deviatoric_stress_mpa"] = sh.peak_deviatoric * 1e-6;
         o["axial_strain_at_peak_percent"] = sh.axial_strain_at_peak * 100.0;

@@ -859,7 +859,10 @@ void read_stage(Reader& r, StageDef& s, int index)
   r.real("confining_pressure_mpa", s.confining_pressure, kMPa, positive(),
          "constant horizontal stress during shear");
   r.real("axial_strain_rate_per_s", s.axial_strain_rate, kPerSecond, positive(),
-         "vertical compression strain rate");
+         "vertical compression strain rate; a wider or stiffer sample needs a slower one: "
+         "above 1.2 for C rate T / p (summary.json transit_stress_ratio; C the assembly's "
+         "stiffness, T a wave's transit of the sample; the paper's 1194 grains 0.94 at "
+         "0.25 /s) sigma_2 overshoots the confining pressure (a warning)");
   r.real("max_axial_strain_percent", s.max_axial_strain, kPercent, open_closed(0.0, 100.0),
          "shear ends at this axial strain");
   r.only_for({}, "");
@@ -892,8 +895,8 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
   r.integer("seed", s.seed, non_negative(), "seed of every random choice (reproducible)");
   r.boolean("strict", s.strict,
             "true: a run with a warning (a stage that stopped at max_cycles short of its target, "
-            "a shear above the quasi-static inertial number 1e-3, a failed plot) exits with "
-            "status 4; its results are still written");
+            "a shear above the quasi-static inertial number 1e-3 or too fast for its sample's "
+            "wave transit, a failed plot) exits with status 4; its results are still written");
 
   int n_materials = r.tables("material",
                              [&](Reader& m, int i)

@@ -661,7 +661,7 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
   ++r.next;
   const StageReport& done = report.stages.back();
   const StageDef& def = scene_.stages[k];
-  char text[240];
+  char text[320];
   if (!done.reached)
   {
     std::snprintf(text, sizeof text,
@@ -676,6 +676,16 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
                   "stage %zu (%s) sheared at an inertial number I = %.3g, above the "
                   "quasi-static limit %.0e: its response depends on the rate",
                   k + 1, done.name.c_str(), done.inertial_number, kQuasiStaticInertialNumber);
+    report.warnings.push_back(text);
+  }
+  if (def.type == StageType::biaxial_shear && done.transit_stress_ratio > kMaxTransitStressRatio)
+  {
+    std::snprintf(text, sizeof text,
+                  "stage %zu (%s) sheared too fast for its sample's wave transit (transit "
+                  "stress ratio %.3g, above %.2g): its lateral servo lags and sigma_2 leaves "
+                  "the confining pressure; shear at axial_strain_rate_per_s = %.3g or less",
+                  k + 1, done.name.c_str(), done.transit_stress_ratio, kMaxTransitStressRatio,
+                  def.axial_strain_rate * kMaxTransitStressRatio / done.transit_stress_ratio);
     report.warnings.push_back(text);
   }
   // The trajectories end with the stage.

@@ -23,6 +23,15 @@ double affine_stiffness(double normal_stiffness, double thickness, double coordi
   return 3.0 * z * normal_stiffness / (4.0 * M_PI * (1.0 + std::max(void_ratio, 0.0)) * thickness);
 }
 
+/// The time a compression wave needs to cross the sample's larger side, s, for an assembly
+/// of affine stiffness `stiffness` (Pa) at void ratio `void_ratio`.
+double transit_time(double stiffness, double void_ratio, double density,
+                    const BoundaryState& boundary)
+{
+  const double wave_speed = std::sqrt(stiffness * (1.0 + std::max(void_ratio, 0.0)) / density);
+  return std::max(boundary.width, boundary.height) / wave_speed;
+}
+
 } // namespace
 
 /// A proportional-integral servo that drives a stress to its target by the boundary's strain
@@ -139,6 +148,14 @@ StageReport StageRunner::run(int index, std::vector<StageSample>& samples, const
   const double lateral_max = st.type == StageType::hydrostatic
                                  ? st.max_strain_rate
                                  : kLateralRateFactor * st.axial_strain_rate;
+  if (st.type == StageType::biaxial_shear)
+  {
+    const double stiffness = affine_stiffness(scene_.dem.normal_stiffness, scene_.dem.thickness,
+                                              l.x.coordination, l.x.void_ratio);
+    r.transit_stress_ratio = stiffness * st.axial_strain_rate *
+                             transit_time(stiffness, l.x.void_ratio, density, l.boundary) /
+                             st.confining_pressure;
+  }
   l.servo_x = Servo{confining, lateral_max};
   l.servo_y = Servo{confining, st.max_strain_rate}; // used by the hydrostatic stage only
   l.dt_check = kCheckInterval * engine_.time_step();
@@ -194,9 +211,8 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
     // needs to cross the sample, so that the interior follows what the boundary does.
     const double stiffness = affine_stiffness(scene_.dem.normal_stiffness, scene_.dem.thickness,
                                               x.coordination, x.void_ratio);
-    const double wave_speed = std::sqrt(stiffness * (1.0 + std::max(x.void_ratio, 0.0)) / density);
     const double response = std::max(kServoResponseTransits *
-                                         std::max(l.boundary.width, l.boundary.height) / wave_speed,
+                                         transit_time(stiffness, x.void_ratio, density, l.boundary),
                                      l.dt_check);
     switch (st.type)
     {

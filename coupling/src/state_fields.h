@@ -71,6 +71,7 @@ void report_fields(Io&& io, T& r)
   io(r.sigma_1_end);
   io(r.sigma_2_end);
   io(r.inertial_number);
+  io(r.transit_stress_ratio);
   io(r.breakage_rounds);
   io(r.breakage_interval);
   io(r.breakage_interval_seconds);

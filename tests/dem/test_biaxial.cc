@@ -239,6 +239,58 @@ TEST(ReducedBiaxial, StageByStageGivesTheReportOfOneRun)
   EXPECT_EQ(stepped.dem_cycles, whole.dem_cycles);
 }
 
+TEST(ReducedBiaxial, TheShearsTransitStressGrowsAsItsRateAndTheSamplesWidth)
+{
+  // The lateral servo answers after one wave transit of the sample, so what sets its lag is
+  // the stress that the shear's strain over one transit makes in the assembly, C rate T / p
+  // (T = width / wave speed). It is measured at the shear's start, which the shear's rate
+  // does not change: 60 times the rate gives 60 times the ratio, to round-off. Four times
+  // the grains at the same void ratio make the sample twice as wide (the stiffness and
+  // wave speed moving with the coordination and void ratio reached, which differ between the
+  // two samples by up to kStateTolerance). A shear above kMaxTransitStressRatio is reported,
+  // with the rate that would bring it to the limit; at that rate the warning goes away.
+  constexpr double kRoundingTolerance = 1e-12; // products of the same numbers
+  constexpr double kStateTolerance = 0.25;     // measured: 0-7 % on seeds 1-5
+  constexpr double kFast = 60.0;               // times the scene's rate: above the limit
+  const double rate = 0.1;                     // 1/s, the scene's
+  const auto run = [](int count, double r)
+  {
+    return run_reduced_biaxial({"particles.count=" + std::to_string(count),
+                                "stage[3].axial_strain_rate_per_s=" + std::to_string(r),
+                                "stage[3].max_axial_strain_percent=0.3"});
+  };
+  const auto transit_warning = [](const RunReport& r)
+  {
+    return std::find_if(r.warnings.begin(), r.warnings.end(),
+                        [](const std::string& w)
+                        { return w.find("wave transit") != std::string::npos; });
+  };
+  const int shear = 3;
+  const RunReport slow = run(120, rate), fast = run(120, kFast * rate), wide = run(480, rate);
+  const double r_slow = slow.stages[shear].transit_stress_ratio;
+  ASSERT_GT(r_slow, 0.0);
+  EXPECT_NEAR(fast.stages[shear].transit_stress_ratio / r_slow, kFast, kFast * kRoundingTolerance);
+  EXPECT_NEAR(wide.stages[shear].transit_stress_ratio / r_slow, 2.0, 2.0 * kStateTolerance);
+  for (int k = 0; k < shear; ++k)
+    EXPECT_EQ(slow.stages[k].transit_stress_ratio, 0.0) << "only a shear has one";
+  EXPECT_EQ(transit_warning(slow), slow.warnings.end());
+
+  ASSERT_GT(fast.stages[shear].transit_stress_ratio, kMaxTransitStressRatio)
+      << "the test needs a shear above the limit";
+  const auto w = transit_warning(fast);
+  ASSERT_NE(w, fast.warnings.end());
+  const std::string rate_key = "axial_strain_rate_per_s = ";
+  const std::size_t at = w->find(rate_key);
+  ASSERT_NE(at, std::string::npos) << *w;
+  const double suggested = std::stod(w->substr(at + rate_key.size()));
+  EXPECT_NEAR(suggested,
+              kFast * rate * kMaxTransitStressRatio / fast.stages[shear].transit_stress_ratio,
+              1e-2 * suggested); // printed to 3 digits
+  const RunReport at_limit = run(120, 0.99 * suggested);
+  EXPECT_LT(at_limit.stages[shear].transit_stress_ratio, kMaxTransitStressRatio);
+  EXPECT_EQ(transit_warning(at_limit), at_limit.warnings.end());
+}
+
 namespace
 {
 /// The shear of examples/biaxial/bd_0.5mpa.toml (the examples' contact stiffness, ring and

@@ -101,6 +101,8 @@ TEST(Checkpoint, AShearResumedFromItsMiddleEndsAsTheUninterruptedOne)
   EXPECT_EQ(shear_a.sigma_1_end, shear_b.sigma_1_end);
   EXPECT_EQ(shear_a.void_ratio_end, shear_b.void_ratio_end);
   EXPECT_EQ(shear_a.inertial_number, shear_b.inertial_number);
+  EXPECT_GT(shear_a.transit_stress_ratio, 0.0);
+  EXPECT_EQ(shear_a.transit_stress_ratio, shear_b.transit_stress_ratio);
   std::vector<ParticleState> sa, sb;
   a.particle_states(sa);
   b.particle_states(sb);

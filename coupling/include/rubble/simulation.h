@@ -106,7 +106,8 @@ struct RunReport
   /// What the DEM engine did instead of something declared (DemEngine::substitutions()).
   std::vector<std::string> dem_substitutions;
   /// What the run did not do as the scene asked (a stage stopped at its cycle cap short of
-  /// its target, a shear above the quasi-static inertial number), one sentence each.
+  /// its target, a shear above the quasi-static inertial number or above kMaxTransitStressRatio),
+  /// one sentence each.
   std::vector<std::string> warnings;
   /// A specimen scene ([specimen]): its run; nothing else is built.
   std::optional<SpecimenReport> specimen;
@@ -198,6 +199,17 @@ inline constexpr double kMaxInertialNumber = 0.1;
 /// response of a granular assembly does not depend on the rate (GDR MiDi 2004; da Cruz et
 /// al. 2005); a shear above it is reported as a warning.
 inline constexpr double kQuasiStaticInertialNumber = 1e-3;
+
+/// The largest transit stress ratio (StageReport::transit_stress_ratio, C rate T / p) at which
+/// a biaxial shear holds its confining pressure about as the paper's 1194-grain sample does
+/// at its 0.25 /s (1); a shear above it is reported as a warning. Reason: the lateral servo
+/// answers after one wave transit, so sigma_2 overshoots in proportion to the stress of one
+/// transit's strain (measured at 2 MPa in the first 0.62 % of shear: +12 % at 1194 grains
+/// and 0.25 /s, ratio 0.94; +25 % at 5000 grains and 0.25 /s; +12 % at 5000 grains and
+/// 0.122 /s; +50 % at 20,000 grains and 0.25 /s; the quick start's soft 250 grains, 0.05:
+/// +3 %, its noise); 1.2 allows about +15 %, and leaves the paper's sample a margin for
+/// other seeds.
+inline constexpr double kMaxTransitStressRatio = 1.2;
 
 /// The inertial number of a biaxial shear of `stage` for grains of mean equivalent diameter
 /// `mean_diameter` (m) of the scene's first material (as StageRunner measures it).

@@ -86,6 +86,13 @@ struct StageReport
   double sigma_1_end = 0.0, sigma_2_end = 0.0; ///< Pa
   /// Inertial number of the shear, I = rate * d_mean * sqrt(density / confining) (shear).
   double inertial_number = 0.0;
+  /// The stress that the shear's axial strain over one wave transit of the sample makes in
+  /// the assembly, over the confining pressure, at the shear's start: C rate T / p, with C
+  /// and T = max(width, height) / c the servo's stiffness and transit time (shear; 1). The
+  /// lateral servo answers after one transit, so sigma_2 lags the rate the shear needs by
+  /// an amount that grows with this ratio, not with the inertial number: a wider or stiffer
+  /// sample needs a slower shear (Simulation warns above kMaxTransitStressRatio).
+  double transit_stress_ratio = 0.0;
   int breakage_rounds = 0; ///< breakage rounds run in the stage
   /// DEM cycles between two rounds at the time step of the shear's start (0: none)
   std::int64_t breakage_interval = 0;
