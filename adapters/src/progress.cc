@@ -125,8 +125,8 @@ void RunEstimate::update(const RunProgress& p, double now)
     if (static_cast<int>(k) != stage_)
     {
       // A stage starts where the previous one ended (its first report comes a check
-      // interval later).
-      const std::int64_t start = stage_ >= 0 ? last_cycle_ : 0;
+      // interval later), or, resumed from a checkpoint, before this process started.
+      const std::int64_t start = p.stage_first_cycle;
       if (stage_ >= 0)
       {
         done_cycles_[static_cast<std::size_t>(stage_)] =
@@ -273,9 +273,9 @@ void ProgressBar::update(const RunProgress& p)
     if (mode_ == Mode::log)
       log_stage_end();
     stage_start_ = now;
-    // The stage starts where the previous one's last sample ended, not at its own first
-    // report, which comes a check interval later.
-    stage_first_cycle_ = has_sample_ ? last_sample_.cycle : 0;
+    // The stage starts where the previous one's last sample ended (or, resumed, before this
+    // process started), not at its own first report, which comes a check interval later.
+    stage_first_cycle_ = p.stage_first_cycle;
   }
   estimate_.update(p, now);
   last_ = p;

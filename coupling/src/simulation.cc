@@ -635,19 +635,30 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
       report.networks.push_back(network_of(dem, r.coupler.get(), r.original, x));
     }
   };
+  // The cycle the stage began at: now, or for a stage resumed from a checkpoint its first
+  // sample's (the runner's first sample is taken before its first step).
+  std::int64_t first_cycle = dem.diagnostics().cycles;
+  if (r.resume_stage)
+  {
+    const auto own =
+        std::find_if(report.samples.begin(), report.samples.end(),
+                     [&](const StageSample& x) { return x.stage == static_cast<int>(k); });
+    if (own != report.samples.end())
+      first_cycle = own->cycle;
+  }
   std::function<void()> at_check;
   if (check_hook_)
     at_check = [&]
     {
       check_hook_(RunProgress{scene_.stages[k].name, static_cast<int>(k) + 1, n_stages, 0.0,
-                              &report.samples.back(), dem.time_step()});
+                              &report.samples.back(), dem.time_step(), first_cycle});
     };
   auto stage_progress = [&](const std::string& name, double f)
   {
     if (progress)
       progress(RunProgress{name, static_cast<int>(k) + 1, n_stages, f,
                            report.samples.empty() ? nullptr : &report.samples.back(),
-                           dem.time_step()});
+                           dem.time_step(), first_cycle});
   };
   r.broken = true; // until the stage has run to its end
   r.in_stage = true;

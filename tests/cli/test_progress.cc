@@ -37,13 +37,15 @@ double scripted_run(const SceneDef& scene, double rate, Fn&& on)
   const double dt = 2e-6; // s
   StageSample x;
   double now = 0.0;
-  std::int64_t cycle = 0;
+  std::int64_t cycle = 0, first = 0;
   auto step = [&](int stage, double fraction, double cycles_per_second)
   {
+    if (stage != x.stage)
+      first = cycle;
     x.stage = stage;
     x.cycle = cycle;
     on(RunProgress{scene.stages[static_cast<std::size_t>(stage)].name, stage + 1,
-                   static_cast<int>(scene.stages.size()), fraction, &x, dt},
+                   static_cast<int>(scene.stages.size()), fraction, &x, dt, first},
        now);
     cycle += 25;
     now += 25.0 / cycles_per_second;
@@ -139,6 +141,56 @@ TEST(Progress, LineShowsStageCyclesStateAndEstimateWithinTheWidth)
   io::ProgressBar narrow(scene, stdout, io::ProgressBar::Mode::off, 40, [&] { return t; });
   EXPECT_LE(narrow.line(p).size(), 39u);
   EXPECT_NE(narrow.line(p).find("stage 4/4"), std::string::npos);
+}
+
+TEST(Progress, AStageResumedFromACheckpointCountsItsCyclesFromItsStart)
+{
+  // A run resumed in the middle of its hydrostatic stage: this process sees that stage from
+  // its middle on, the report telling it where the stage began. Its log line gives the
+  // stage's cycles as the uninterrupted run's does, not the cycles since the run began.
+  const SceneDef scene = quickstart();
+  const auto log_of = [&](std::int64_t resume_cycle)
+  {
+    std::FILE* f = std::tmpfile();
+    double t = 0.0;
+    {
+      io::ProgressBar bar(scene, f, io::ProgressBar::Mode::log, 200, [&] { return t; });
+      scripted_run(scene, 10000.0,
+                   [&](const RunProgress& p, double now)
+                   {
+                     t = now;
+                     if (p.sample && p.sample->cycle >= resume_cycle)
+                       bar.update(p);
+                   });
+    }
+    std::rewind(f);
+    std::string text;
+    for (int c; (c = std::fgetc(f)) != EOF;)
+      text.push_back(static_cast<char>(c));
+    std::fclose(f);
+    return text;
+  };
+  const auto cycles_of = [](const std::string& text, const std::string& tag)
+  {
+    const std::size_t at = text.find(tag);
+    return at == std::string::npos ? std::string("(no line)")
+                                   : text.substr(at, text.find(" cycles", at) - at);
+  };
+  const std::string whole = log_of(0);
+  // The scripted hydrostatic stage is 3000 cycles; resume 1000 cycles into it.
+  std::int64_t hydro_first = -1;
+  scripted_run(scene, 10000.0,
+               [&](const RunProgress& p, double)
+               {
+                 if (p.stage_number == 3 && hydro_first < 0)
+                   hydro_first = p.stage_first_cycle;
+               });
+  ASSERT_GT(hydro_first, 0);
+  const std::string resumed = log_of(hydro_first + 1000);
+  const std::string tag = "rubble: stage 3/4 hydrostatic";
+  EXPECT_NE(whole.find(tag), std::string::npos) << whole;
+  EXPECT_EQ(cycles_of(resumed, tag), cycles_of(whole, tag)) << resumed;
+  EXPECT_EQ(resumed.find("stage 1/4"), std::string::npos) << "stages before the resume";
 }
 
 namespace

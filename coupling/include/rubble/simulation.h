@@ -41,6 +41,9 @@ struct RunProgress
   /// counts); null outside loading stages. Valid during the call only.
   const StageSample* sample = nullptr;
   double time_step = 0.0; ///< s, the DEM's time step now (0 outside loading stages)
+  /// DEM cycles since the run started when the current loading stage began (also for a
+  /// stage resumed from a checkpoint, which began before this process did).
+  std::int64_t stage_first_cycle = 0;
 };
 
 /// Progress of a run, called often (every check of a stage): keep it cheap.
