@@ -23,7 +23,10 @@
 /// with max_rate StageDef::max_strain_rate (hydrostatic) or kLateralRateFactor times the axial
 /// strain rate (the horizontal servo of biaxial shear). Tying the servo to the time a wave
 /// needs to cross the sample is what keeps it from oscillating: the boundary's stress answers
-/// at once, the interior's only after a transit.
+/// at once, the interior's only after a transit. The price is a lag: in biaxial shear the
+/// lateral rate the sample needs arrives about one transit late, so sigma_2 strays from the
+/// confining pressure by a share of C rate T / p (StageReport::transit_stress_ratio), which
+/// grows with the sample's width at a given rate.
 
 #include "rubble/coupler.h"
 #include "rubble/dem_engine.h"
