@@ -250,7 +250,7 @@ TEST(ReducedBiaxial, TheShearsTransitStressGrowsAsItsRateAndTheSamplesWidth)
   // two samples by up to kStateTolerance). A shear above kMaxTransitStressRatio is reported,
   // with the rate that would bring it to the limit; at that rate the warning goes away.
   constexpr double kRoundingTolerance = 1e-12; // products of the same numbers
-  constexpr double kStateTolerance = 0.25;     // measured: 0-7 % on seeds 1-5
+  constexpr double kStateTolerance = 0.25;     // measured: +4 to +14 % on seeds 1-5
   constexpr double kFast = 60.0;               // times the scene's rate: above the limit
   const double rate = 0.1;                     // 1/s, the scene's
   const auto run = [](int count, double r)
