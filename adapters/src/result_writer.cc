@@ -330,6 +330,7 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
       const StageReport& st = report.stages[k];
       nlohmann::ordered_json o{{"name", st.name},
                                {"cycles", st.cycles},
+                               {"wall_time_s", st.wall_seconds},
                                {"target_reached", st.reached},
                                {"void_ratio_end", st.void_ratio_end},
                                {"sigma_1_end_mpa", st.sigma_1_end * 1e-6},

@@ -5,6 +5,7 @@
 #include "state_fields.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <type_traits>
 
@@ -203,6 +204,14 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
     const Loop*& p;
     ~Clear() { p = nullptr; }
   } clear{current_};
+  // The stage's wall time, added up at every check so that a checkpoint holds it so far.
+  auto clock = std::chrono::steady_clock::now();
+  auto add_wall_time = [&]
+  {
+    const auto now = std::chrono::steady_clock::now();
+    r.wall_seconds += std::chrono::duration<double>(now - clock).count();
+    clock = now;
+  };
   while (engine_.diagnostics().cycles - l.first < st.max_cycles)
   {
     // Boundary velocity gradient for this interval (extension positive).
@@ -326,9 +335,11 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
       r.reached = true;
       break;
     }
+    add_wall_time();
     if (at_check)
       at_check();
   }
+  add_wall_time();
   engine_.set_boundary_velocity_gradient(Mat2::Zero());
   if (l.own_friction)
     engine_.set_friction_coefficient(scene_.effects.friction->coefficient);
@@ -345,7 +356,7 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
 namespace
 {
 /// The layout of StageRunner's state; a change of what save_state() writes changes it.
-constexpr std::string_view kRunnerStateTag = "stage runner state 2";
+constexpr std::string_view kRunnerStateTag = "stage runner state 3";
 } // namespace
 
 template <class Io, class L>

@@ -76,6 +76,7 @@ void report_fields(Io&& io, T& r)
   io(r.breakage_interval);
   io(r.breakage_interval_seconds);
   io(r.breakage_seconds);
+  io(r.wall_seconds);
 }
 
 template <class Io, class T>

@@ -357,6 +357,7 @@ py::dict stage_report_of(const StageReport& r)
   d["transit_stress_ratio"] = r.transit_stress_ratio;
   d["breakage_rounds"] = r.breakage_rounds;
   d["breakage_seconds"] = r.breakage_seconds;
+  d["wall_seconds"] = r.wall_seconds;
   return d;
 }
 
@@ -827,7 +828,7 @@ PYBIND11_MODULE(_rubble, m)
            "Runs the next stage with the GIL released and returns its report: name, type, cycles, "
            "reached (its target, False: stopped at max_cycles), void_ratio_end, sigma_1_end, "
            "sigma_2_end (Pa), inertial_number, transit_stress_ratio, breakage_rounds, "
-           "breakage_seconds. Ctrl-C raises "
+           "breakage_seconds, wall_seconds (the stage's wall time, s). Ctrl-C raises "
            "KeyboardInterrupt; the simulation is then unusable (half a stage). `progress` as "
            "in rubble.run.")
       .def("particles", &PySimulation::particles,

@@ -8,6 +8,7 @@
 #include "rubble/stage_runner.h"
 #include "rubble/state_io.h"
 
+#include <chrono>
 #include <gtest/gtest.h>
 #include <vector>
 
@@ -80,7 +81,11 @@ TEST(Checkpoint, AShearResumedFromItsMiddleEndsAsTheUninterruptedOne)
     runner_a.save_state(w);
     samples_at_checkpoint = samples.size();
   };
+  const auto clock = [] { return std::chrono::steady_clock::now(); };
+  const auto seconds = [](auto d) { return std::chrono::duration<double>(d).count(); };
+  const auto start_a = clock();
   const StageReport shear_a = runner_a.run(2, samples, {}, {}, at_check);
+  const double elapsed_a = seconds(clock() - start_a);
   ASSERT_TRUE(shear_a.reached);
   ASSERT_GT(samples_at_checkpoint, 0u)
       << "the shear ended before its 77th check, after " << shear_a.cycles << " cycles";
@@ -93,7 +98,9 @@ TEST(Checkpoint, AShearResumedFromItsMiddleEndsAsTheUninterruptedOne)
   EXPECT_TRUE(r.done());
   std::vector<StageSample> samples_b(
       samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(samples_at_checkpoint));
+  const auto start_b = clock();
   const StageReport shear_b = runner_b.resume(samples_b);
+  const double elapsed_b = seconds(clock() - start_b);
 
   expect_same_samples(samples, samples_b);
   EXPECT_EQ(shear_a.cycles, shear_b.cycles);
@@ -103,6 +110,11 @@ TEST(Checkpoint, AShearResumedFromItsMiddleEndsAsTheUninterruptedOne)
   EXPECT_EQ(shear_a.inertial_number, shear_b.inertial_number);
   EXPECT_GT(shear_a.transit_stress_ratio, 0.0);
   EXPECT_EQ(shear_a.transit_stress_ratio, shear_b.transit_stress_ratio);
+  // The stage's wall time: within the call's; the resumed stage's holds the 77 checks before
+  // the checkpoint too, so it is more than the resume took.
+  EXPECT_GT(shear_a.wall_seconds, 0.0);
+  EXPECT_LE(shear_a.wall_seconds, elapsed_a);
+  EXPECT_GT(shear_b.wall_seconds, elapsed_b);
   std::vector<ParticleState> sa, sb;
   a.particle_states(sa);
   b.particle_states(sb);

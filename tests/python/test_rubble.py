@@ -129,6 +129,7 @@ def test_stepped_simulation_reaches_the_state_of_a_run(tmp_path):
         report = sim.step()
         names.append(report["name"])
         assert sim.next_stage == k + 1
+        assert report["wall_seconds"] > 0.0  # the stage's wall time
         # Between the stages the assembly is readable, and it is the one the samples measure.
         p = sim.particles()
         last = sim.last_sample

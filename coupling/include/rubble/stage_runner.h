@@ -101,7 +101,11 @@ struct StageReport
   std::int64_t breakage_interval = 0;
   double breakage_interval_seconds = 0.0; ///< s, simulated time between two rounds
   double breakage_seconds = 0.0;          ///< s, wall time of the rounds
-  std::vector<RoundLog> rounds;           ///< every breakage round of the stage, in order
+  /// s, wall time of the stage, its rounds included (a stage resumed from a checkpoint: the
+  /// time up to the checkpoint and the time since the resume). The DEM's share of it over
+  /// cycles x particles is the stage's cost per particle-cycle.
+  double wall_seconds = 0.0;
+  std::vector<RoundLog> rounds; ///< every breakage round of the stage, in order
 };
 
 /// Relative slack on the simulated time between breakage rounds (1). Reason: time is summed
