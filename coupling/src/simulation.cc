@@ -346,7 +346,7 @@ void Simulation::start_from(StateReader& in, const ProgressFn& progress)
 namespace
 {
 /// The layout of the Simulation's own part of a checkpoint.
-constexpr std::string_view kSimulationStateTag = "simulation state 2";
+constexpr std::string_view kSimulationStateTag = "simulation state 3";
 
 /// The run-report parts a checkpoint carries, for both directions (io = put or get; `n`
 /// reads or writes a count and, when reading, resizes).
@@ -412,6 +412,9 @@ void Simulation::write_state(StateWriter& out) const
   out.put(static_cast<std::uint64_t>(scene_.stages.size()));
   out.put(static_cast<std::uint64_t>(r.report.particles.shapes.size()));
   out.put(static_cast<std::uint64_t>(r.next));
+  // The run's wall time so far, so that a resumed run's (summary.json wall_time_s) counts
+  // the time before the checkpoint as its stages' do.
+  out.put(std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count());
   out.put(r.original);
   out.put(static_cast<std::uint64_t>(r.track.network));
   out.put(r.track.next_frame);
@@ -483,6 +486,13 @@ void Simulation::begin(StateReader* in, const ProgressFn& progress)
     if (v >= scene_.stages.size())
       refuse("stage in progress");
     r.next = static_cast<std::size_t>(v);
+    double elapsed = 0.0; // s, before the checkpoint
+    in->get(elapsed);
+    require(std::isfinite(elapsed) && elapsed >= 0.0,
+            "the checkpoint holds an impossible wall time", "start the run again from its scene",
+            "checkpoint");
+    r.start -= std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(elapsed));
     in->get(r.original);
     in->get(v);
     r.track.network = static_cast<std::size_t>(v);

@@ -11,6 +11,7 @@
 #include "rubble/state_io.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -309,12 +310,22 @@ TEST(BreakageRun, ARunResumedFromACheckpointAfterABreakageRoundIsTheUninterrupte
   ASSERT_TRUE(written) << "no second breakage round broke grains before 1.5 %";
 
   Simulation b(scene, registry, 2);
+  const auto resumed_at = std::chrono::steady_clock::now();
   StateReader r(w.bytes());
   b.start_from(r);
   EXPECT_TRUE(r.done());
   while (!b.stages_done())
     b.run_stage();
   const RunReport two = b.finish();
+  const double resume_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - resumed_at).count();
+  // The resumed run's wall time holds the time before the checkpoint, as its stages' do: it
+  // is more than the resume took, and no less than its stages'.
+  double stages_seconds = 0.0;
+  for (const StageReport& st : two.stages)
+    stages_seconds += st.wall_seconds;
+  EXPECT_GT(two.wall_seconds, resume_seconds);
+  EXPECT_GE(two.wall_seconds, stages_seconds);
 
   EXPECT_GT(one.breakage.broken, broken_before)
       << "breakage after the checkpoint, at cycle " << written_at;
