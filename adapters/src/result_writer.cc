@@ -335,6 +335,8 @@ std::vector<std::string> write_results(const SceneDef& scene, const RunReport& r
                                {"void_ratio_end", st.void_ratio_end},
                                {"sigma_1_end_mpa", st.sigma_1_end * 1e-6},
                                {"sigma_2_end_mpa", st.sigma_2_end * 1e-6}};
+      if (st.type == StageType::hydrostatic && st.area_rate_inertial_number_end > 0.0)
+        o["area_rate_inertial_number_end"] = st.area_rate_inertial_number_end;
       if (st.type == StageType::biaxial_shear)
       {
         const ShearSummary sh = summarize_shear(report.samples, static_cast<int>(k));

@@ -847,8 +847,9 @@ void read_stage(Reader& r, StageDef& s, int index)
          "the stage ends when the stress is within stress_tolerance and the area is constant "
          "(the paper's protocol): the magnitude of the area's relative rate times d sqrt(rho/p) "
          "(d the grains' mean equivalent diameter), over 10 inertial times d sqrt(rho/p) after "
-         "the stress first came within tolerance, is below this; 0: it ends on a static state "
-         "instead (unbalanced_force_ratio)");
+         "the stress first came within tolerance, is below this (summary.json reports the last "
+         "window's: area_rate_inertial_number_end); 0: it ends on a static state instead "
+         "(unbalanced_force_ratio)");
   r.real("max_strain_rate_per_s", s.max_strain_rate, kPerSecond, positive(),
          "the servo's largest boundary strain rate per direction while it loads the sample "
          "(lower: a slower, more quasi-static loading, at more DEM cycles)");

@@ -346,7 +346,7 @@ void Simulation::start_from(StateReader& in, const ProgressFn& progress)
 namespace
 {
 /// The layout of the Simulation's own part of a checkpoint.
-constexpr std::string_view kSimulationStateTag = "simulation state 3";
+constexpr std::string_view kSimulationStateTag = "simulation state 4";
 
 /// The run-report parts a checkpoint carries, for both directions (io = put or get; `n`
 /// reads or writes a count and, when reading, resizes).

@@ -312,7 +312,8 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
         {
           const double rate = std::log((1.0 - x.volumetric_strain) / (1.0 - l.area_window_strain)) /
                               (x.time - l.area_window_time);
-          done = within && std::abs(rate) * inertial_time < st.area_rate_inertial_number;
+          r.area_rate_inertial_number_end = std::abs(rate) * inertial_time;
+          done = within && r.area_rate_inertial_number_end < st.area_rate_inertial_number;
           l.area_window_time = x.time;
           l.area_window_strain = x.volumetric_strain;
         }
@@ -356,7 +357,7 @@ StageReport StageRunner::loop(Loop& l, std::vector<StageSample>& samples, const 
 namespace
 {
 /// The layout of StageRunner's state; a change of what save_state() writes changes it.
-constexpr std::string_view kRunnerStateTag = "stage runner state 3";
+constexpr std::string_view kRunnerStateTag = "stage runner state 4";
 } // namespace
 
 template <class Io, class L>

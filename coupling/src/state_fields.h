@@ -71,6 +71,7 @@ void report_fields(Io&& io, T& r)
   io(r.sigma_1_end);
   io(r.sigma_2_end);
   io(r.inertial_number);
+  io(r.area_rate_inertial_number_end);
   io(r.transit_stress_ratio);
   io(r.breakage_rounds);
   io(r.breakage_interval);

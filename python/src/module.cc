@@ -354,6 +354,7 @@ py::dict stage_report_of(const StageReport& r)
   d["sigma_1_end"] = r.sigma_1_end;
   d["sigma_2_end"] = r.sigma_2_end;
   d["inertial_number"] = r.inertial_number;
+  d["area_rate_inertial_number_end"] = r.area_rate_inertial_number_end;
   d["transit_stress_ratio"] = r.transit_stress_ratio;
   d["breakage_rounds"] = r.breakage_rounds;
   d["breakage_seconds"] = r.breakage_seconds;
@@ -827,7 +828,9 @@ PYBIND11_MODULE(_rubble, m)
            "step(progress=None) -> dict\n\n"
            "Runs the next stage with the GIL released and returns its report: name, type, cycles, "
            "reached (its target, False: stopped at max_cycles), void_ratio_end, sigma_1_end, "
-           "sigma_2_end (Pa), inertial_number, transit_stress_ratio, breakage_rounds, "
+           "sigma_2_end (Pa), inertial_number, area_rate_inertial_number_end (a hydrostatic "
+           "stage's creep at its end, in the same form; 0 for the others), "
+           "transit_stress_ratio, breakage_rounds, "
            "breakage_seconds, wall_seconds (the stage's wall time, s). Ctrl-C raises "
            "KeyboardInterrupt; the simulation is then unusable (half a stage). `progress` as "
            "in rubble.run.")

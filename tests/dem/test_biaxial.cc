@@ -98,7 +98,8 @@ TEST(ReducedBiaxial, TheHydrostaticStageEndsWhenItsAreaIsConstant)
   // constant. Checked from the curves alone: at the end the stress is within tolerance, and
   // the area's rate over the window before the end, in inertial-number form, is below the
   // stage's area_rate_inertial_number; the window began after the stress first came within
-  // tolerance. With area_rate_inertial_number = 0 the stage ends on a static state instead.
+  // tolerance; the stage reports that rate (area_rate_inertial_number_end). With
+  // area_rate_inertial_number = 0 the stage ends on a static state instead.
   const int hydro = 2;
   const double p = 1e6, rho = 2500.0; // Pa, kg/m^3 (the scene's and the default material's)
   const auto check = [&](const RunReport& r, double area_rate)
@@ -118,6 +119,7 @@ TEST(ReducedBiaxial, TheHydrostaticStageEndsWhenItsAreaIsConstant)
     if (area_rate <= 0.0)
     {
       EXPECT_LT(end.unbalanced, def.unbalanced_force_ratio);
+      EXPECT_EQ(r.stages[hydro].area_rate_inertial_number_end, 0.0); // no window measured
       return;
     }
     double d = 0.0; // no breakage: the final shapes are the grains of the stage
@@ -137,6 +139,10 @@ TEST(ReducedBiaxial, TheHydrostaticStageEndsWhenItsAreaIsConstant)
     const double rate = std::log((1.0 - end.volumetric_strain) / (1.0 - start->volumetric_strain)) /
                         (end.time - start->time);
     EXPECT_LT(std::abs(rate) * inertial_time, area_rate);
+    // Reason: the runner's mean diameter is summed in another order than this one's.
+    constexpr double kSummationOrder = 1e-9;
+    EXPECT_NEAR(r.stages[hydro].area_rate_inertial_number_end, std::abs(rate) * inertial_time,
+                kSummationOrder * std::abs(rate) * inertial_time);
   };
   const std::vector<std::string> hydrostatic_only = {"stage[3].max_axial_strain_percent=0.01"};
   const RunReport standard = run_reduced_biaxial(hydrostatic_only);

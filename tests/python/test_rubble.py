@@ -130,6 +130,11 @@ def test_stepped_simulation_reaches_the_state_of_a_run(tmp_path):
         names.append(report["name"])
         assert sim.next_stage == k + 1
         assert report["wall_seconds"] > 0.0  # the stage's wall time
+        if report["type"] == "hydrostatic" and report["reached"]:
+            # It ended on a constant area (the default criterion, 5e-5): the creep it ended on.
+            assert 0.0 < report["area_rate_inertial_number_end"] < 5e-5
+        else:
+            assert report["area_rate_inertial_number_end"] == 0.0
         # Between the stages the assembly is readable, and it is the one the samples measure.
         p = sim.particles()
         last = sim.last_sample

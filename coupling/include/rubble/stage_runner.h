@@ -89,6 +89,12 @@ struct StageReport
   double sigma_1_end = 0.0, sigma_2_end = 0.0; ///< Pa
   /// Inertial number of the shear, I = rate * d_mean * sqrt(density / confining) (shear).
   double inertial_number = 0.0;
+  /// A hydrostatic stage that ends on a constant area: the area's relative rate over its
+  /// last window of kConstantAreaWindow inertial times, times d_mean sqrt(density / p) (1):
+  /// how fast the sample still compacts when the next stage starts, in the form of the
+  /// shear's inertial number (compare the two: the creep adds to the shear's early
+  /// volumetric strain). 0 for the other stages, or if no window ended.
+  double area_rate_inertial_number_end = 0.0;
   /// The stress that the shear's axial strain over one wave transit of the sample makes in
   /// the assembly, over the confining pressure, at the shear's start: C rate T / p, with C
   /// and T = max(width, height) / c the servo's stiffness and transit time (shear; 1). The
