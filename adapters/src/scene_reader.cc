@@ -897,7 +897,8 @@ void read_scene_keys(Context& ctx, const toml::table* root, SceneDef& s)
   r.boolean("strict", s.strict,
             "true: a run with a warning (a stage that stopped at max_cycles short of its target, "
             "a shear above the quasi-static inertial number 1e-3 or too fast for its sample's "
-            "wave transit, a failed plot) exits with status 4; its results are still written");
+            "wave transit, a shear started while the sample still creeps at over a quarter of "
+            "its rate, a failed plot) exits with status 4; its results are still written");
 
   int n_materials = r.tables("material",
                              [&](Reader& m, int i)

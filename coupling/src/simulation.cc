@@ -709,6 +709,24 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
                   def.axial_strain_rate * kMaxTransitStressRatio / done.transit_stress_ratio);
     report.warnings.push_back(text);
   }
+  if (def.type == StageType::biaxial_shear && k > 0 &&
+      report.stages[k - 1].type == StageType::hydrostatic && done.inertial_number > 0.0 &&
+      report.stages[k - 1].area_rate_inertial_number_end >
+          kMaxCreepShare * done.inertial_number)
+  {
+    const StageReport& before = report.stages[k - 1];
+    char creep[480];
+    std::snprintf(creep, sizeof creep,
+                  "stage %zu (%s) started while its sample still compacted at %.2g of the "
+                  "shear's rate (stage %zu, %s, ended on a creep I = %.3g, the shear's I = "
+                  "%.3g): its early volumetric strain is partly creep and its state not "
+                  "settled; end stage %zu at area_rate_inertial_number = %.3g or less",
+                  k + 1, done.name.c_str(),
+                  before.area_rate_inertial_number_end / done.inertial_number, k,
+                  before.name.c_str(), before.area_rate_inertial_number_end,
+                  done.inertial_number, k, kSettledCreepShare * done.inertial_number);
+    report.warnings.push_back(creep);
+  }
   // The trajectories end with the stage.
   if (o.trajectory_strain_step > 0.0 && !report.trajectory_frames.empty() &&
       report.trajectory_frames.back().stage == static_cast<int>(k) &&

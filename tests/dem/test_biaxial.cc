@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <gtest/gtest.h>
+#include <iomanip>
+#include <sstream>
 
 using namespace rubble;
 
@@ -243,6 +245,51 @@ TEST(ReducedBiaxial, StageByStageGivesTheReportOfOneRun)
   for (std::size_t k = 0; k < whole.final_shapes.size(); ++k)
     ASSERT_EQ(stepped.final_shapes[k].vertices(), whole.final_shapes[k].vertices()) << k;
   EXPECT_EQ(stepped.dem_cycles, whole.dem_cycles);
+}
+
+TEST(ReducedBiaxial, AShearStartedOnACreepAboveItsShareOfTheRateIsReported)
+{
+  // A hydrostatic stage let go at a loose end criterion leaves the shear a sample that still
+  // compacts: reported when the creep it ended on is above kMaxCreepShare of the shear's
+  // inertial number, with the criterion that brings it to kSettledCreepShare; ended at that
+  // criterion, the stage leaves no warning (its last window is below the criterion).
+  const int hydro = 2, shear = 3;
+  const auto run = [](double end)
+  {
+    std::ostringstream value;
+    value << std::setprecision(17) << end;
+    // A tenth of the scene's shear rate: the creep a loose end leaves is then a large share.
+    return run_reduced_biaxial({"stage[2].area_rate_inertial_number=" + value.str(),
+                                "stage[3].axial_strain_rate_per_s=0.01",
+                                "stage[3].max_axial_strain_percent=0.05"});
+  };
+  const auto creep_warning = [](const RunReport& r)
+  {
+    return std::find_if(r.warnings.begin(), r.warnings.end(),
+                        [](const std::string& w)
+                        { return w.find("still compacted") != std::string::npos; });
+  };
+  const auto share = [&](const RunReport& r)
+  { return r.stages[hydro].area_rate_inertial_number_end / r.stages[shear].inertial_number; };
+  // The loosest end the reader accepts: the stage ends at its first window within tolerance.
+  const RunReport loose = run(1.0);
+  ASSERT_TRUE(loose.stages[hydro].reached);
+  ASSERT_GT(share(loose), kMaxCreepShare) << "the test needs a creep above the share";
+  const auto w = creep_warning(loose);
+  ASSERT_NE(w, loose.warnings.end());
+  const std::string key = "area_rate_inertial_number = ";
+  const std::size_t at = w->find(key);
+  ASSERT_NE(at, std::string::npos) << *w;
+  const double suggested = std::stod(w->substr(at + key.size()));
+  // Reason: the message prints the criterion to 3 significant digits.
+  constexpr double kPrinted = 5e-3;
+  EXPECT_NEAR(suggested, kSettledCreepShare * loose.stages[shear].inertial_number,
+              kPrinted * suggested);
+  const RunReport settled = run(suggested);
+  ASSERT_TRUE(settled.stages[hydro].reached);
+  EXPECT_LE(share(settled), kMaxCreepShare);
+  EXPECT_EQ(creep_warning(settled), settled.warnings.end());
+  EXPECT_GE(settled.stages[hydro].cycles, loose.stages[hydro].cycles);
 }
 
 TEST(ReducedBiaxial, TheShearsTransitStressGrowsAsItsRateAndTheSamplesWidth)

@@ -109,8 +109,8 @@ struct RunReport
   /// What the DEM engine did instead of something declared (DemEngine::substitutions()).
   std::vector<std::string> dem_substitutions;
   /// What the run did not do as the scene asked (a stage stopped at its cycle cap short of
-  /// its target, a shear above the quasi-static inertial number or above kMaxTransitStressRatio),
-  /// one sentence each.
+  /// its target, a shear above the quasi-static inertial number or above kMaxTransitStressRatio,
+  /// a shear started on a creep above kMaxCreepShare of its rate), one sentence each.
   std::vector<std::string> warnings;
   /// A specimen scene ([specimen]): its run; nothing else is built.
   std::optional<SpecimenReport> specimen;
@@ -213,6 +213,18 @@ inline constexpr double kQuasiStaticInertialNumber = 1e-3;
 /// +3 %, its noise); 1.2 allows about +15 %, and leaves the paper's sample a margin for
 /// other seeds.
 inline constexpr double kMaxTransitStressRatio = 1.2;
+
+/// The creep a hydrostatic stage leaves the biaxial shear that follows it, as a share of the
+/// shear's rate (StageReport::area_rate_inertial_number_end over the shear's
+/// inertial_number; 1), that the shipped scenes keep: their 5e-5 against I = 4e-4. A share
+/// above kMaxCreepShare is reported as a warning, with the end criterion that brings it back
+/// to kSettledCreepShare. Reason: the paper's 1194-grain sample ends within 0.125 (measured
+/// 0.10 over the stage's last 10 inertial times); twice that lets a wider sample go while it
+/// still compacts at an almost steady rate (measured at 20,000 grains and the scene's 5e-5:
+/// 0.48 of its shear's rate, e 0.316 -> 0.302 over the stage's last fifth, where the 1194-
+/// and 5000-grain samples had settled to within 0.008).
+inline constexpr double kSettledCreepShare = 0.125;
+inline constexpr double kMaxCreepShare = 2.0 * kSettledCreepShare;
 
 /// The inertial number of a biaxial shear of `stage` for grains of mean equivalent diameter
 /// `mean_diameter` (m) of the scene's first material (as StageRunner measures it).
