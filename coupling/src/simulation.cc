@@ -711,8 +711,7 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
   }
   if (def.type == StageType::biaxial_shear && k > 0 &&
       report.stages[k - 1].type == StageType::hydrostatic && done.inertial_number > 0.0 &&
-      report.stages[k - 1].area_rate_inertial_number_end >
-          kMaxCreepShare * done.inertial_number)
+      report.stages[k - 1].area_rate_inertial_number_end > kMaxCreepShare * done.inertial_number)
   {
     const StageReport& before = report.stages[k - 1];
     char creep[480];
@@ -723,8 +722,8 @@ const StageReport& Simulation::run_stage(const ProgressFn& progress)
                   "settled; end stage %zu at area_rate_inertial_number = %.3g or less",
                   k + 1, done.name.c_str(),
                   before.area_rate_inertial_number_end / done.inertial_number, k,
-                  before.name.c_str(), before.area_rate_inertial_number_end,
-                  done.inertial_number, k, kSettledCreepShare * done.inertial_number);
+                  before.name.c_str(), before.area_rate_inertial_number_end, done.inertial_number,
+                  k, kSettledCreepShare * done.inertial_number);
     report.warnings.push_back(creep);
   }
   // The trajectories end with the stage.

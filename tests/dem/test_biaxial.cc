@@ -35,6 +35,20 @@ RunReport run_reduced_biaxial(const std::vector<std::string>& overrides = {})
 {
   return run_scene("tests/data/reduced_biaxial.toml", overrides);
 }
+
+/// The run's first warning that contains `text` (r.warnings.end() if none).
+std::vector<std::string>::const_iterator warning_with(const RunReport& r, const std::string& text)
+{
+  return std::find_if(r.warnings.begin(), r.warnings.end(),
+                      [&](const std::string& w) { return w.find(text) != std::string::npos; });
+}
+
+/// The number a warning suggests after `key` ("... key = 1.23e-05 ..."); NaN if it has none.
+double suggested_value(const std::string& warning, const std::string& key)
+{
+  const std::size_t at = warning.find(key + " = ");
+  return at == std::string::npos ? std::nan("") : std::stod(warning.substr(at + key.size() + 3));
+}
 } // namespace
 
 TEST(ReducedBiaxial, ConfiningPressureHeldWhileSigma1RisesToAPeak)
@@ -263,12 +277,7 @@ TEST(ReducedBiaxial, AShearStartedOnACreepAboveItsShareOfTheRateIsReported)
                                 "stage[3].axial_strain_rate_per_s=0.01",
                                 "stage[3].max_axial_strain_percent=0.05"});
   };
-  const auto creep_warning = [](const RunReport& r)
-  {
-    return std::find_if(r.warnings.begin(), r.warnings.end(),
-                        [](const std::string& w)
-                        { return w.find("still compacted") != std::string::npos; });
-  };
+  const auto creep_warning = [](const RunReport& r) { return warning_with(r, "still compacted"); };
   const auto share = [&](const RunReport& r)
   { return r.stages[hydro].area_rate_inertial_number_end / r.stages[shear].inertial_number; };
   // The loosest end the reader accepts: the stage ends at its first window within tolerance.
@@ -277,10 +286,8 @@ TEST(ReducedBiaxial, AShearStartedOnACreepAboveItsShareOfTheRateIsReported)
   ASSERT_GT(share(loose), kMaxCreepShare) << "the test needs a creep above the share";
   const auto w = creep_warning(loose);
   ASSERT_NE(w, loose.warnings.end());
-  const std::string key = "area_rate_inertial_number = ";
-  const std::size_t at = w->find(key);
-  ASSERT_NE(at, std::string::npos) << *w;
-  const double suggested = std::stod(w->substr(at + key.size()));
+  const double suggested = suggested_value(*w, "area_rate_inertial_number");
+  ASSERT_TRUE(std::isfinite(suggested)) << *w;
   // Reason: the message prints the criterion to 3 significant digits.
   constexpr double kPrinted = 5e-3;
   EXPECT_NEAR(suggested, kSettledCreepShare * loose.stages[shear].inertial_number,
@@ -312,12 +319,7 @@ TEST(ReducedBiaxial, TheShearsTransitStressGrowsAsItsRateAndTheSamplesWidth)
                                 "stage[3].axial_strain_rate_per_s=" + std::to_string(r),
                                 "stage[3].max_axial_strain_percent=0.3"});
   };
-  const auto transit_warning = [](const RunReport& r)
-  {
-    return std::find_if(r.warnings.begin(), r.warnings.end(),
-                        [](const std::string& w)
-                        { return w.find("wave transit") != std::string::npos; });
-  };
+  const auto transit_warning = [](const RunReport& r) { return warning_with(r, "wave transit"); };
   const int shear = 3;
   const RunReport slow = run(120, rate), fast = run(120, kFast * rate), wide = run(480, rate);
   const double r_slow = slow.stages[shear].transit_stress_ratio;
@@ -332,10 +334,8 @@ TEST(ReducedBiaxial, TheShearsTransitStressGrowsAsItsRateAndTheSamplesWidth)
       << "the test needs a shear above the limit";
   const auto w = transit_warning(fast);
   ASSERT_NE(w, fast.warnings.end());
-  const std::string rate_key = "axial_strain_rate_per_s = ";
-  const std::size_t at = w->find(rate_key);
-  ASSERT_NE(at, std::string::npos) << *w;
-  const double suggested = std::stod(w->substr(at + rate_key.size()));
+  const double suggested = suggested_value(*w, "axial_strain_rate_per_s");
+  ASSERT_TRUE(std::isfinite(suggested)) << *w;
   EXPECT_NEAR(suggested,
               kFast * rate * kMaxTransitStressRatio / fast.stages[shear].transit_stress_ratio,
               1e-2 * suggested); // printed to 3 digits
