@@ -292,6 +292,7 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
   rubble::io::StagedOutput out(o.out, scene_path, o.force);
   g_started = true;
   std::vector<std::string> warnings;
+  bool restored = false; // resume: the checkpoint's state has been read
   try
   {
     rubble::io::ProgressBar bar(scene);
@@ -301,6 +302,7 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
     {
       rubble::StateReader in(resume_from->state);
       simulation.start_from(in, progress);
+      restored = true;
       while (!simulation.stages_done())
         simulation.run_stage(progress);
       report = simulation.finish();
@@ -322,6 +324,10 @@ int run_simulation(const Options& o, const std::string& scene_path, const std::s
   }
   catch (const rubble::Error& e)
   {
+    // A state this rubble cannot read is bad input, as a checkpoint of another version is:
+    // resuming again would refuse again.
+    if (resume_from && !restored)
+      throw e.where() == "checkpoint" ? e.located_at(checkpoint) : e;
     const std::string kept = out.keep();
     std::fprintf(
         stderr, "%s\nrubble: the run failed after it started; %s%s\n", e.what(),

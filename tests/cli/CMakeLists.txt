@@ -10,7 +10,8 @@ target_compile_definitions(test_progress PRIVATE RUBBLE_EXE="$<TARGET_FILE:rubbl
 add_dependencies(test_progress rubble)
 # Reliability of the command line (issue 13): validation before work, honest outcomes,
 # output folders that never mix runs, signals.
-rubble_test(test_reliability SOURCES test_reliability.cc LIBS rubble_core)
+rubble_test(test_reliability SOURCES test_reliability.cc LIBS rubble_core rubble_adapters)
 target_compile_definitions(test_reliability PRIVATE RUBBLE_EXE="$<TARGET_FILE:rubble>"
-                                                    RUBBLE_EXAMPLES="${PROJECT_SOURCE_DIR}/examples")
+                                                    RUBBLE_EXAMPLES="${PROJECT_SOURCE_DIR}/examples"
+                                                    RUBBLE_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_reliability rubble)

@@ -2,7 +2,9 @@
 // runs; what `run` would refuse, `check` refuses first, located, with exit status 2; runs
 // that did not do what the scene asked say so; an output folder never mixes two runs.
 #include "cli/cli_test_util.h"
+#include "rubble/io/checkpoint_file.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <csignal>
@@ -339,6 +341,29 @@ TEST(Reliability, ARunKilledInItsPreparationResumesFromATimedCheckpoint)
   b.insert(b.end(), common.begin(), common.end());
   ASSERT_TRUE(killed_after_checkpoint(b, d / "b.checkpoint.h5"))
       << "the run ended before it could be killed";
+
+  // A state this rubble cannot read (its layout tag altered, as another version's would be)
+  // is refused as bad input: exit status 2, located at the checkpoint, kept as it was,
+  // nothing written, and no advice to resume it again.
+  rubble::io::Checkpoint other =
+      rubble::io::read_checkpoint((d / "b.checkpoint.h5").string(), RUBBLE_VERSION);
+  const std::string tag = "simulation state ";
+  auto at = std::search(other.state.begin(), other.state.end(), tag.begin(), tag.end());
+  ASSERT_NE(at, other.state.end()) << "the state starts with no layout tag";
+  *(at + static_cast<std::ptrdiff_t>(tag.size())) = '~';
+  const fs::path refused = d / "c.checkpoint.h5";
+  rubble::io::write_checkpoint(refused.string(), other);
+  const Result r = run_rubble("resume " + (d / "c").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("'simulation state ~' where"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(refused.string()), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("rubble resume"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(refused));
+  for (const auto& e : fs::directory_iterator(d))
+    EXPECT_TRUE(e.path().filename() != "c" && e.path().filename().string().rfind("c.", 0) != 0 ||
+                e.path() == refused)
+        << e.path();
+
   const Result resumed = run_rubble("resume " + (d / "b").string());
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_EQ(resumed.output.find("from stage 4"), std::string::npos)
