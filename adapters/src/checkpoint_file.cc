@@ -138,7 +138,8 @@ Checkpoint read_checkpoint(const std::string& path, const std::string& expected_
 {
   if (!std::filesystem::is_regular_file(path))
     throw Error("no checkpoint at " + path,
-                "resume a run that was started with --checkpoint-every-percent and did not finish "
+                "resume a run that was started with --checkpoint-every-percent or "
+                "--checkpoint-every-minutes and did not finish "
                 "(rubble resume OUT, with the run's --out)",
                 path);
   // HDF5 prints its own error stack on failures: silence it, the errors below say more.
