@@ -360,7 +360,7 @@ TEST(Reliability, ARunKilledInItsPreparationResumesFromATimedCheckpoint)
   EXPECT_EQ(r.output.find("rubble resume"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(refused));
   for (const auto& e : fs::directory_iterator(d))
-    EXPECT_TRUE(e.path().filename() != "c" && e.path().filename().string().rfind("c.", 0) != 0 ||
+    EXPECT_TRUE((e.path().filename() != "c" && e.path().filename().string().rfind("c.", 0) != 0) ||
                 e.path() == refused)
         << e.path();
 
