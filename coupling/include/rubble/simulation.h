@@ -221,8 +221,11 @@ inline constexpr double kMaxTransitStressRatio = 1.2;
 /// to kSettledCreepShare. Reason: the paper's 1194-grain sample ends within 0.125 (measured
 /// 0.10 over the stage's last 10 inertial times); twice that lets a wider sample go while it
 /// still compacts at an almost steady rate (measured at 20,000 grains and the scene's 5e-5:
-/// 0.48 of its shear's rate, e 0.316 -> 0.302 over the stage's last fifth, where the 1194-
-/// and 5000-grain samples had settled to within 0.008).
+/// 0.48 of its shear's rate, e 0.316 -> 0.302 over the stage's last fifth). 0.125 is the
+/// shipped scenes' share, not a settled state: at 1194 grains two of three seeds still creep
+/// there (e 0.008-0.009 above where they settle, near 1.25e-5), and at 20,000 grains the
+/// criterion it suggests (1.22e-5) is not reached in the default 1,000,000 cycles
+/// (docs/studies/hydrostatic_end, section 3; docs/studies/scaling, seventeenth session).
 inline constexpr double kSettledCreepShare = 0.125;
 inline constexpr double kMaxCreepShare = 2.0 * kSettledCreepShare;
 
